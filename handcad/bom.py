@@ -47,10 +47,7 @@ def printed_mass_g(volume_mm3: float, area_mm2: float, mat: dict) -> float:
 
 def _material(name: str) -> dict:
     """A material's density, USD cost per kg and print settings from templates/materials.toml."""
-    mats = templates.load("materials")
-    if name not in mats:
-        raise HandcadError(f"bom: material {name!r} not in templates/materials.toml (known: {', '.join(sorted(mats))})")
-    m = mats[name]
+    m = templates.material(name)
     rates = templates.load("prices")["currency"]
     try:
         cur = m.get("currency", "USD")

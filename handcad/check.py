@@ -60,7 +60,10 @@ from pathlib import Path
 
 import numpy as np
 
+from handcad import templates
 from handcad.errors import HandcadError, InputError
+from handcad.mesh import matrix3x4
+from handcad.parts import DEFORMABLE_FAMILIES     # drawn straight, they bend with the joints
 
 # --- named limits -----------------------------------------------------------------
 
@@ -80,7 +83,6 @@ CABLE_CLEARANCE_MIN_MM = 0.3     # a cable channel is at least cable diameter + 
 PRINTABLE = ("pla", "tpu")
 MATERIALS = ("pla", "tpu", "pet", "bought")
 FINGERS = ("index", "middle", "ring", "pinky")
-THUMB_BODIES = ("thumb_base", "thumb_link1", "thumb_link2")
 PINCH_FINGERS = ("index", "middle")
 
 
@@ -113,7 +115,6 @@ class Limits:
 
 def printer_profile(name: str | None = None) -> dict:
     """A printer of templates/printers.toml (its ``default`` when name is None), with its name."""
-    from handcad import templates
     data = templates.load("printers")
     name = name or data.get("default")
     profiles = {k: v for k, v in data.items() if isinstance(v, dict)}
@@ -122,12 +123,7 @@ def printer_profile(name: str | None = None) -> dict:
     return {"name": name, **profiles[name]}
 
 
-def material_profile(name: str) -> dict:
-    from handcad import templates
-    data = templates.load("materials")
-    if name not in data:
-        raise InputError("material", name, f"unknown material; known: {', '.join(sorted(data))}")
-    return {"name": name, **data[name]}
+material_profile = templates.material      # one material of templates/materials.toml, with its name
 
 
 # --- results ----------------------------------------------------------------------
@@ -572,73 +568,20 @@ def _lerp(a, b, t):
     return a
 
 
-def _set_path(obj, path, value):
-    """Return a copy of ``obj`` with the item at ``path`` (attribute names / dict keys) replaced."""
-    if not path:
-        return value
-    head, rest = path[0], path[1:]
-    if isinstance(obj, dict):
-        return {**obj, head: _set_path(obj[head], rest, value)}
-    if isinstance(obj, (tuple, list)):
-        items = list(obj)
-        items[head] = _set_path(items[head], rest, value)
-        return type(obj)(items)
-    return replace(obj, **{head: _set_path(getattr(obj, head), rest, value)})
-
-
-def _get_path(obj, path):
-    for k in path:
-        obj = obj[k] if isinstance(obj, (dict, tuple, list)) else getattr(obj, k)
-    return obj
-
-
-def _find_path(obj, names: tuple):
-    """First path to an entry whose name is in ``names`` (attributes / dict keys, depth <= 2)."""
-    def keys(o):
-        if isinstance(o, dict):
-            return list(o)
-        if is_dataclass(o):
-            return [f.name for f in fields(o)]
-        return []
-    for k in keys(obj):
-        if k in names:
-            return (k,)
-    for k in keys(obj):
-        sub = _get_path(obj, (k,))
-        for k2 in keys(sub):
-            if k2 in names:
-                return (k, k2)
-    return None
-
-
 def thumb_pose(pose, abduction, flexion):
-    """``pose`` with the thumb at (abduction, flexion) degrees."""
-    pa = _find_path(pose, ("thumb_abduction", "abduction"))
-    pf = _find_path(pose, ("thumb_flexion", "flexion"))
-    if pa is not None and pf is not None:
-        return _set_path(_set_path(pose, pa, float(abduction)), pf, float(flexion))
-    pt = _find_path(pose, ("thumb",))
-    if pt is not None and isinstance(_get_path(pose, pt), (tuple, list)):
-        return _set_path(pose, pt, type(_get_path(pose, pt))((float(abduction), float(flexion))))
-    raise HandcadError("assembly.Pose: cannot find the thumb's abduction and flexion fields")
+    """``pose`` (an assembly.Pose) with the thumb at (abduction, flexion) degrees."""
+    return replace(pose, thumb_abduction=float(abduction), thumb_flexion=float(flexion))
 
 
 def finger_pose(pose, finger, q1, q2):
-    """``pose`` with one finger at flexions (q1, q2) degrees."""
-    p = _find_path(pose, (finger,))
-    if p is None:
-        raise HandcadError(f"assembly.Pose: cannot find finger {finger!r}")
-    cur = _get_path(pose, p)
-    if isinstance(cur, (tuple, list)):
-        return _set_path(pose, p, type(cur)((float(q1), float(q2))))
-    if is_dataclass(cur) or isinstance(cur, dict):
-        return _set_path(_set_path(pose, p + ("q1",), float(q1)), p + ("q2",), float(q2))
-    raise HandcadError(f"assembly.Pose: unexpected type for finger {finger!r}")
+    """``pose`` (an assembly.Pose) with one finger at flexions (q1, q2) degrees."""
+    if finger not in pose.fingers:
+        raise HandcadError(f"assembly.Pose: no finger {finger!r}")
+    return replace(pose, fingers={**pose.fingers, finger: (float(q1), float(q2))})
 
 
 # --- motion -----------------------------------------------------------------------
 
-DEFORMABLE_FAMILIES = ("flexure", "pet_insert")   # drawn straight, they bend with the joints
 
 
 def is_deformable(g: PartGeom) -> bool:
@@ -650,10 +593,6 @@ def _finger_of(body: str) -> str | None:
         if body.startswith(f + "_"):
             return f
     return None
-
-
-def _is_thumb(body: str) -> bool:
-    return body.startswith("thumb")
 
 
 def _allowed_touch(ba: str, bb: str) -> bool:
@@ -676,14 +615,10 @@ class _Posed:
             T = np.asarray(T_by_body.get(g.body, np.eye(4)), dtype=float)
             key = (n, np.round(T, 6).tobytes())
             if key not in self._cache:
-                m = g.manifold if np.allclose(T, np.eye(4)) else g.manifold.transform(_m34(T))
+                m = g.manifold if np.allclose(T, np.eye(4)) else g.manifold.transform(matrix3x4(T))
                 self._cache[key] = (m, _aabb(m))
             out[n] = self._cache[key]
         return out
-
-
-def _m34(T):
-    return np.ascontiguousarray(np.asarray(T, dtype=float)[:3, :4])
 
 
 def _relkey(Ta, Tb):
@@ -870,18 +805,19 @@ def grasp_size(model: Model, limits: Limits, assembly, posed: _Posed) -> Report:
         kin = {"error": f"{type(err).__name__}: {err}"}
     open_ = assembly.Pose.open(d)
     figures = {}
+    mp = _body_manifold(model, posed.at(assembly.body_transforms(d, open_)), "palm")     # the palm never moves
+    palm_pts = _samples(mp) if mp is not None else None
     for f, (abd, q2) in _dmax_poses(d).items():
         pose = finger_pose(thumb_pose(open_, abd, 0.0), f, 0.0, q2)
         at = posed.at(assembly.body_transforms(d, pose))
         mf, mt = _body_manifold(model, at, f"{f}_link2"), _body_manifold(model, at, "thumb_link2")
-        mp = _body_manifold(model, at, "palm")
         if mf is None or mt is None or mp is None:
             continue
         tip_f = K.finger_points(d, f, 0.0, q2)[-1]
         tip_t = K.thumb_points(d, abd, 0.0)[-1]
         span = _surface_distance(mf, mt)
         mid = 0.5 * (tip_f + tip_t)
-        two_r = 2.0 * _point_distance(mp, mid)
+        two_r = 2.0 * float(np.min(np.linalg.norm(palm_pts - mid, axis=1)))
         figures[f] = {"span_mm": span, "two_r_palm_mm": two_r, "d_mm": min(span, two_r)}
     if not figures:
         rep.add("grasp_size", (), False, None, "> 0", "mm", "finger, thumb or palm bodies missing")
@@ -917,11 +853,6 @@ def _surface_distance(ma, mb) -> float:
         return 0.0
     d, _ = cKDTree(_samples(mb)).query(_samples(ma), k=1)
     return float(d.min())
-
-
-def _point_distance(man, p) -> float:
-    """Distance from a point outside a body to its surface (sampled)."""
-    return float(np.min(np.linalg.norm(_samples(man) - np.asarray(p, float), axis=1)))
 
 
 # --- slicer -----------------------------------------------------------------------
@@ -986,28 +917,34 @@ def slice_part(stl: Path, material: dict, printer: dict, workdir: Path) -> dict:
     return {"ok": grams is not None and grams > 0, "grams": grams, "seconds": seconds}
 
 
+def slice_files(folder: Path, parts, printer: dict) -> dict:
+    """Part name -> :func:`slice_part` result for parts [(name, STL file under folder, material)], one
+    slicer run each, in that order."""
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="handcad-slice-") as work:
+        for name, file, mat in parts:
+            out[name] = slice_part(Path(folder) / file, material_profile(mat), printer, Path(work))
+    return out
+
+
 def slicer_checks(model: Model, folder: Path, manifest: dict) -> Report:
     rep = Report()
     if slicer_path() is None:
         rep.add("slice", (), False, None, "prusa-slicer on PATH", "", "prusa-slicer not found: install it or drop --slice")
         return rep
-    printer = model.printer
     files = {p["name"]: p["file"] for p in manifest["parts"] if p.get("file")}
+    results = slice_files(folder, [(n, files[n], g.material) for n, g in model.parts.items() if n in files], model.printer)
     total = {}
-    with tempfile.TemporaryDirectory(prefix="handcad-slice-") as tmp:
-        for name, g in model.parts.items():
-            if name not in files:
-                continue
-            mat = material_profile(g.material)
-            r = slice_part(Path(folder) / files[name], mat, printer, Path(tmp))
-            if not r["ok"]:
-                rep.add("slice", (name,), False, None, "> 0", "g", r.get("error", "no grams in the G-code"))
-                continue
-            hours = (r["seconds"] or 0) / 3600.0
-            rep.add("slice", (name,), True, r["grams"], "> 0", "g", f"{hours:.2f} h each, x{g.quantity}")
-            t = total.setdefault(g.material, {"grams": 0.0, "hours": 0.0})
-            t["grams"] += r["grams"] * g.quantity
-            t["hours"] += hours * g.quantity
+    for name, r in results.items():
+        g = model.parts[name]
+        if not r["ok"]:
+            rep.add("slice", (name,), False, None, "> 0", "g", r.get("error", "no grams in the G-code"))
+            continue
+        hours = (r["seconds"] or 0) / 3600.0
+        rep.add("slice", (name,), True, r["grams"], "> 0", "g", f"{hours:.2f} h each, x{g.quantity}")
+        t = total.setdefault(g.material, {"grams": 0.0, "hours": 0.0})
+        t["grams"] += r["grams"] * g.quantity
+        t["hours"] += hours * g.quantity
     rep.info["slicer"] = total
     return rep
 

@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 from handcad.errors import InputError
+from handcad.fileio import write_text_atomic
 from handcad.profile import FINGERS
 from handcad.units import CM
 
@@ -126,7 +127,8 @@ def _rounded(obj):
 
 
 def save(design: HandDesign, path: Path) -> None:
-    Path(path).write_text(dumps(design), encoding="utf-8")
+    """Write the design file atomically (see handcad.fileio)."""
+    write_text_atomic(Path(path), dumps(design))
 
 
 def load(path: Path) -> HandDesign:

@@ -198,15 +198,9 @@ def slice_folder(folder: Path, table: list, printer: dict) -> dict:
     """Part name -> {"grams", "time_s", "material"} for every STL, one slicer run each; {} without the slicer."""
     if C.slicer_path() is None:
         return {}
-    out = {}
-    with tempfile.TemporaryDirectory(prefix="handcad-slice-") as work:
-        for e in table:
-            if not e.get("file"):
-                continue
-            r = C.slice_part(folder / e["file"], C.material_profile(e["material"]), printer, Path(work))
-            if r["ok"]:
-                out[e["name"]] = {"grams": r["grams"], "time_s": r["seconds"], "material": e["material"]}
-    return out
+    mats = {e["name"]: e["material"] for e in table}
+    res = C.slice_files(folder, [(e["name"], e["file"], e["material"]) for e in table if e.get("file")], printer)
+    return {n: {"grams": r["grams"], "time_s": r["seconds"], "material": mats[n]} for n, r in res.items() if r["ok"]}
 
 
 # --- the set ----------------------------------------------------------------------

@@ -107,7 +107,7 @@ def finger_base2world(design: HandDesign, finger: str) -> np.ndarray:
 
 def finger_dh_rows(design: HandDesign, finger: str, q1_deg=0.0, q2_deg=0.0):
     """Table I rows for a finger (radians), with handcad's conventions applied."""
-    x, y, z = finger_bases(design)[finger] if finger != "pinky" else finger_bases(design)["pinky"]
+    x, y, z = finger_bases(design)[finger]
     th1 = np.arctan2(y, x) if FINGER_BASE_ON_ARC else np.arctan2(x, y) - np.pi / 2
     th2f = np.radians(orientation_deg(design, finger))
     links = design.fingers[finger]

@@ -12,7 +12,6 @@ import numpy as np
 from handcad import design as D
 from handcad import profile as P
 from handcad.errors import HandcadError, InputError
-from handcad.fileio import write_text_atomic
 from handcad.optimize import hand as H
 from handcad.optimize.cem import CEMSettings
 from handcad.optimize.fingers import optimize_finger
@@ -111,7 +110,7 @@ def optimize_to_file(user=None, hand_length=None, hand_breadth=None, seed=0, bud
                      progress=False) -> D.HandDesign:
     prof = resolve_profile(user, hand_length, hand_breadth)
     design = optimize(prof, seed=seed, budget_scale=budget_scale, progress=_progress_bar if progress else None)
-    write_text_atomic(Path(out), D.dumps(design))
+    D.save(design, Path(out))
     return design
 
 

@@ -36,3 +36,11 @@ def read_toml(path: Path) -> dict:
 def load(name: str) -> dict:
     """``load("anatomy")`` reads ``templates/anatomy.toml`` (cached)."""
     return read_toml(templates_dir() / f"{name}.toml")
+
+
+def material(name: str) -> dict:
+    """One material of templates/materials.toml, with its name; an unknown one is an InputError."""
+    data = load("materials")
+    if name not in data:
+        raise InputError("material", name, f"unknown material; known: {', '.join(sorted(data))}")
+    return {"name": name, **data[name]}

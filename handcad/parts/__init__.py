@@ -20,6 +20,7 @@ import numpy as np
 
 FAMILIES = ("finger_shell", "flexure", "pet_insert", "thumb", "palm", "servo_mount", "pulley", "wrist_bay", "servo")
 MATERIALS = ("pla", "tpu", "pet", "bought")
+DEFORMABLE_FAMILIES = ("flexure", "pet_insert")   # modelled straight: they bend with the joints, never rigid
 
 
 @dataclass

@@ -17,6 +17,7 @@ import cadquery as cq
 import manifold3d
 import numpy as np
 
+from handcad.mesh import matrix3x4
 from handcad.parts.params import transform
 
 GRID = 12          # samples per joint range
@@ -102,7 +103,7 @@ def prism_manifold(polys, x0: float, x1: float, T: np.ndarray) -> manifold3d.Man
     # extrude runs along the CrossSection's third axis: map (Y, Z, X) -> (X, Y, Z) local, then T
     P = np.array([[0, 0, 1, 0], [1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 1]], float)
     M = np.asarray(T, float) @ P
-    return m.transform(np.ascontiguousarray(M[:3, :4]))
+    return m.transform(matrix3x4(M))
 
 
 def _signed_area(P) -> float:
@@ -204,6 +205,6 @@ def thumb_manifold(bands, segments: int = 180) -> manifold3d.Manifold:
         n = max(8, int(math.ceil(segments * span / 360.0)))
         push = 1.0 / math.cos(math.pi / segments) if span >= 360.0 else 1.0 / math.cos(math.radians(span / n) / 2)
         cs = manifold3d.CrossSection([P * [push, 1.0] for P in polys])
-        m = manifold3d.Manifold.revolve(cs, n if span >= 360.0 else n, span)
+        m = manifold3d.Manifold.revolve(cs, n, span)
         ms.append(m.rotate((0.0, 0.0, start)) if span < 360.0 else m)
     return manifold3d.Manifold.batch_boolean(ms, manifold3d.OpType.Add)

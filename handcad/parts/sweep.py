@@ -20,6 +20,8 @@ from dataclasses import dataclass, field
 import manifold3d
 import numpy as np
 
+from handcad.mesh import matrix3x4
+from handcad.parts import DEFORMABLE_FAMILIES
 from handcad.parts import assembly as A
 from handcad.profile import FINGERS
 
@@ -50,17 +52,6 @@ def finger_paths(design, steps: int = STEPS) -> list[list[tuple[float, float]]]:
     return [[(q, d0) for q in lerp(p0, p1)] + [(p1, q) for q in lerp(d0, d1)[1:]],
             list(zip(lerp(p0, p1), lerp(d0, d1))),
             [(p0, q) for q in lerp(d0, d1)] + [(q, d1) for q in lerp(p0, p1)[1:]]]
-
-
-def thumb_grid(design, grid: int = THUMB_GRID) -> list[tuple[float, float]]:
-    """(abduction, flexion) lattice over the thumb's ranges, degrees."""
-    jr = design.joint_ranges
-    return [(float(a), float(f)) for a in np.linspace(*jr.thumb_abduction, grid)
-            for f in np.linspace(*jr.thumb_flexion, grid)]
-
-
-def _m34(T) -> np.ndarray:
-    return np.ascontiguousarray(np.asarray(T, float)[:3, :4])
 
 
 def _union(ms):
@@ -138,7 +129,7 @@ def sweep(parts, design, steps: int = STEPS, grid: int = THUMB_GRID, mans: dict 
     """
     parts = list(parts)
     touch = {frozenset(k) for k in A.contacts(parts)}
-    rigid = [p for p in parts if p.family not in ("flexure", "pet_insert")]
+    rigid = [p for p in parts if p.family not in DEFORMABLE_FAMILIES]
     body_of = {p.name: p.body for p in rigid}
     mans = mans if mans is not None else {}
     for p in rigid:
@@ -229,7 +220,7 @@ def together(parts, design, steps: int = STEPS, tol_mm3: float = 0.05, mans: dic
         pose = A.Pose({f: tuple(a + (b - a) * t for a, b in zip(op.fingers[f], cl.fingers[f])) for f in FINGERS},
                       op.thumb_abduction, op.thumb_flexion)
         T = A.body_transforms(design, pose)
-        at = {b: _union([h.transform(_m34(T[b])) for h in hs]) for b, hs in hull.items()}
+        at = {b: _union([h.transform(matrix3x4(T[b])) for h in hs]) for b, hs in hull.items()}
         for i, fa in enumerate(FINGERS):
             for fb in FINGERS[i + 1:]:
                 v = sum((at[f"{fa}_link{x}"] ^ at[f"{fb}_link{y}"]).volume() for x in (1, 2) for y in (1, 2))
