@@ -58,12 +58,39 @@ def render_png(panels, size_px=(800, 600), titles=None) -> bytes:
 
     panels: list of (items, (elev_deg, azim_deg)), items = [(trimesh, rgb), ...].
     """
+    return render_many([(panels, titles)], size_px)[0]
+
+
+def render_many(images, size_px=(800, 600)) -> list[bytes]:
+    """PNG bytes of each image [(panels, titles)] (see :func:`render_png`), all of one size, drawn in one
+    off-screen window (setting a window up costs far more than drawing a thumbnail)."""
     import vtk
 
     win = vtk.vtkRenderWindow()
     win.SetOffScreenRendering(1)
     win.SetSize(*size_px)
     win.SetMultiSamples(0)
+    out = []
+    for panels, titles in images:
+        win.GetRenderers().RemoveAllItems()
+        _add_panels(win, panels, size_px, titles)
+        win.Render()
+        grab = vtk.vtkWindowToImageFilter()
+        grab.SetInput(win)
+        grab.ReadFrontBufferOff()
+        grab.Update()
+        writer = vtk.vtkPNGWriter()
+        writer.WriteToMemoryOn()
+        writer.SetInputConnection(grab.GetOutputPort())
+        writer.Write()
+        out.append(bytes(memoryview(writer.GetResult())))
+    win.Finalize()
+    return out
+
+
+def _add_panels(win, panels, size_px, titles) -> None:
+    import vtk
+
     n = len(panels)
     for i, (items, (elev, azim)) in enumerate(panels):
         ren = vtk.vtkRenderer()
@@ -90,15 +117,3 @@ def render_png(panels, size_px=(800, 600), titles=None) -> bytes:
             ren.AddViewProp(txt)
         _camera(ren, (lo, hi), elev, azim)
         win.AddRenderer(ren)
-    win.Render()
-    grab = vtk.vtkWindowToImageFilter()
-    grab.SetInput(win)
-    grab.ReadFrontBufferOff()
-    grab.Update()
-    writer = vtk.vtkPNGWriter()
-    writer.WriteToMemoryOn()
-    writer.SetInputConnection(grab.GetOutputPort())
-    writer.Write()
-    data = bytes(memoryview(writer.GetResult()))
-    win.Finalize()
-    return data

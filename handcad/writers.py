@@ -9,7 +9,9 @@ import numpy as np
 
 from handcad import bom as B
 from handcad import calibration as CAL
+from handcad import check as C
 from handcad import checklist, pictures, render, templates
+from handcad import mesh as M
 
 HAND_VIEWS = (20.0, -120.0)         # elevation, azimuth of hand.png: palm side, from the thumb's side
 HAND_PNG_PX = (1400, 700)
@@ -42,18 +44,14 @@ def bom_writer(folder, ctx) -> None:
     ctx.extra["bom_totals"] = B.totals(rows)
 
 
-STRAIGHT_ONLY = ("flexure", "pet_insert")   # modelled straight: drawn only at the open pose
-
-
 def _posed_items(ctx, pose, bent: bool):
     from handcad.parts import assembly as A
     T = A.body_transforms(ctx.design, pose)
     items = []
     for p in ctx.parts:
-        if bent and p.family in STRAIGHT_ONLY:
+        if bent and C.is_deformable(p):      # modelled straight: drawn only at the open pose
             continue
-        m = ctx.meshes[p.name].copy()
-        m.apply_transform(T.get(p.body, np.eye(4)))
+        m = M.transformed(ctx.meshes[p.name], T.get(p.body, np.eye(4)))
         items.append((m, render.MATERIAL_RGB.get(p.material, (0.7, 0.7, 0.7))))
     return items
 
@@ -72,14 +70,10 @@ def pictures_writer(folder, ctx) -> None:
 def checklist_writer(folder, ctx) -> None:
     mats = templates.load("materials")
     entries = ctx.manifest["parts"]
-    thumbs = {}
-    for e in entries:
-        if e["material"] == "bought":
-            continue
-        m = ctx.meshes[e["name"]].copy()
-        m.apply_transform(np.asarray(e["print_transform"], dtype=float))
-        thumbs[e["name"]] = render.render_png([([(m, render.MATERIAL_RGB.get(e["material"], (0.7, 0.7, 0.7)))],
-                                                THUMB_VIEW)], size_px=THUMB_PX)
+    printed = [e for e in entries if e["material"] != "bought"]
+    images = [([([(M.transformed(ctx.meshes[e["name"]], e["print_transform"]),
+                   render.MATERIAL_RGB.get(e["material"], (0.7, 0.7, 0.7)))], THUMB_VIEW)], None) for e in printed]
+    thumbs = dict(zip((e["name"] for e in printed), render.render_many(images, THUMB_PX)))
     rows = ctx.extra.get("bom_rows", [])
     bought = [{"item": r.item, "quantity": r.quantity, "source": f"{r.source} ({r.date})"}
               for r in rows if r.kind in ("bought", "cut")]

@@ -195,7 +195,8 @@ def build_palm(design, geoms, params, hw) -> list[Part]:
     z_lid_top = min(b[2] for b in bases.values()) - params.column_depth
     z_split = z_lid_top - t_lid
     columns = {f: _column(design, f, geoms[f], z_split, params) for f in FINGERS}
-    col_b = np.array([np.min([_bb(s)[0] for s in columns.values()], 0), np.max([_bb(s)[1] for s in columns.values()], 0)])
+    col_bbs = [_bb(s) for s in columns.values()]
+    col_b = np.array([np.min([b[0] for b in col_bbs], 0), np.max([b[1] for b in col_bbs], 0)])
     # the fingers' swept regions, grown by the part clearance: pockets in the palm, kept clear by the servos
     z_clip = z_lid_top + c
     sweeps = {f: _finger_sweep(design, f, geoms[f], params, z_clip) for f in FINGERS}
@@ -358,16 +359,16 @@ def build_palm(design, geoms, params, hw) -> list[Part]:
     if bay_b is not None:
         # the top flange also reaches under the palm's base plate (its screw holes)
         top = np.array([np.minimum(bay_b[0, :2], foot[0]) - fl, np.maximum(bay_b[1, :2], foot[1]) + fl])
+        bay_xy = corners(bay_b[:, :2], bay_b[0, 2], bay_b[0, 2] + ft)      # the bay's own flange into the wrist socket
         bay = fuse(box(*bay_b.T.ravel()),
                    box(bay_b[0, 0] - fl, bay_b[1, 0] + fl, bay_b[0, 1] - fl, bay_b[1, 1] + fl, bay_b[0, 2], bay_b[0, 2] + ft),
                    box(top[0, 0], top[1, 0], top[0, 1], top[1, 1], z_bot - ft, z_bot))
         bay = cut(bay, box(bay_b[0, 0] + w, bay_b[1, 0] - w, bay_b[0, 1] + w, bay_b[1, 1] - w, bay_b[0, 2] + params.palm_floor, z_bot + 1),
                   *holes(base_xy, ps.tap_diameter_mm, z_bot - ft - 1, z_bot + 1),
-                  *holes(corners(bay_b[:, :2], bay_b[0, 2], bay_b[0, 2] + ft), ps.tap_diameter_mm,
-                         bay_b[0, 2] - 1, bay_b[0, 2] + ft + 1))
+                  *holes(bay_xy, ps.tap_diameter_mm, bay_b[0, 2] - 1, bay_b[0, 2] + ft + 1))
         parts.append(Part("wrist_bay", "wrist_bay", "pla", 1, bay, "palm", on_bed(bay, np.eye(4), np.eye(4)),
                           {"layout": layout, "screw": ps.key, "wrist_flange": True,
-                           "fasteners": {ps.key: len(base_xy) + len(corners(bay_b[:, :2], bay_b[0, 2], bay_b[0, 2] + ft))}}))
+                           "fasteners": {ps.key: len(base_xy) + len(bay_xy)}}))
     return parts
 
 
