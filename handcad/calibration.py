@@ -18,6 +18,7 @@ import json
 import math
 
 from handcad import templates
+from handcad.control.calibration_io import pulse_for_angle
 from handcad.design import HandDesign, dumps
 from handcad.errors import HandcadError
 
@@ -83,10 +84,6 @@ def tendon_lengths_mm(design: HandDesign, parts) -> dict[str, float]:
     return out
 
 
-def _pulse(spec, angle_deg: float) -> float:
-    return spec.pulse_min_us + angle_deg / spec.travel_deg * (spec.pulse_max_us - spec.pulse_min_us)
-
-
 def _speed_units(spec, deg_s: float) -> int:
     us_per_s = deg_s * (spec.pulse_max_us - spec.pulse_min_us) / spec.travel_deg
     return max(1, int(us_per_s / MAESTRO_SPEED_UNIT_US_PER_S))
@@ -98,13 +95,14 @@ def _servo_entry(name, channel, spec, drives, radius, exc, turn_deg, direction, 
                            f"outside its catalogue travel 0..{spec.travel_deg:g} deg")
     open_deg = 0.5 * (spec.travel_deg - turn_deg)
     closed_deg = open_deg + turn_deg
-    if direction < 0:
-        open_deg, closed_deg = spec.travel_deg - open_deg, spec.travel_deg - closed_deg
+
+    def pulse(angle_deg):      # the loader's convention (calibration_io): a reversed servo runs from the high pulse
+        return pulse_for_angle(angle_deg, spec.pulse_min_us, spec.pulse_max_us, spec.travel_deg, int(direction))
     return {"channel": channel, "model": spec.key, "drives": list(drives),
             "pulse_min_us": spec.pulse_min_us, "pulse_max_us": spec.pulse_max_us, "travel_deg": spec.travel_deg,
             "pulley_radius_mm": radius, "excursion_mm": exc,
-            "open": {"angle_deg": open_deg, "pulse_us": _pulse(spec, open_deg)},
-            "closed": {"angle_deg": closed_deg, "pulse_us": _pulse(spec, closed_deg)},
+            "open": {"angle_deg": open_deg, "pulse_us": pulse(open_deg)},
+            "closed": {"angle_deg": closed_deg, "pulse_us": pulse(closed_deg)},
             "direction": int(direction), "speed_limit": _speed_units(spec, motion["max_speed_deg_s"]),
             "accel_limit": int(motion["accel_limit"])}
 

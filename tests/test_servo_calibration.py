@@ -120,3 +120,23 @@ def test_write_back_refuses_inconsistent(tmp_path):
     cal = parse_calibration(sample_calibration())
     with pytest.raises(InputError, match="catalogue range"):
         with_endpoints(cal, {"index": (600.0, 2600.0)})
+
+
+@pytest.mark.parametrize("direction", [1, -1])
+def test_generated_angles_and_pulses_agree_with_the_loader(direction):
+    """calibration.py writes each end's angle and pulse in the loader's convention, reversed servos too:
+    the loader's angle for the written pulse is the written angle."""
+    from handcad import calibration as CAL
+    from handcad.parts.params import load_hardware
+    spec = load_hardware().cable_servo
+    e = CAL._servo_entry("index", 0, spec, ["index"], 7.2, 8.0, 64.0, direction,
+                         {"max_speed_deg_s": 300.0, "accel_limit": 10})
+    data = sample_calibration()
+    data["servos"]["index"] = dict(data["servos"]["index"], **{k: e[k] for k in
+                                   ("model", "pulse_min_us", "pulse_max_us", "travel_deg", "open", "closed", "direction")})
+    s = parse_calibration(data).servos["index"]
+    for end in ("open", "closed"):
+        assert s.angle_for(e[end]["pulse_us"]) == pytest.approx(e[end]["angle_deg"], abs=1e-9)
+    assert e["closed"]["angle_deg"] - e["open"]["angle_deg"] == pytest.approx(64.0)
+    # a reversed servo closes towards the low pulse
+    assert (e["closed"]["pulse_us"] < e["open"]["pulse_us"]) == (direction < 0)

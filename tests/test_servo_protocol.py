@@ -132,5 +132,8 @@ def test_beetroot_ascii_driver():
     d.set_target(1, 1750.0)
     d.grip(3)
     assert t.data == b"F1 S120\r\nF1 P75\r\nG3\r\n"
+    with pytest.raises(ServoError, match="no command that stops"):     # P0 is a position, not limp
+        d.off(1)
+    assert t.data.endswith(b"G3\r\n")
     with pytest.raises(ServoError):
         d.set_target(1, 2100.0)

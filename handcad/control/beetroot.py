@@ -2,14 +2,16 @@
 
 Beetroot firmware (115200 baud, lines ended by CR or LF) reads ``F<n> P<0-100>``
 (finger n to a position percentage) and ``F<n> S<0-255>`` (finger speed);
-``G<n>`` selects a built-in grip. Here a channel is a finger number and the
+``G<n>`` selects a built-in grip (it bypasses the range guard; handcad never
+calls :meth:`BeetrootDriver.grip`). Here a channel is a finger number and the
 percentage is the position inside the channel's calibrated range (its lower
 pulse = 0), so the same guard (range, limits before the first move) applies.
-This controller has no error register or motion query; acceleration is ignored.
+This controller has no error register or motion query; acceleration is ignored;
+it cannot make a servo limp (``off`` raises: ``P0`` would close a reversed finger).
 """
 from __future__ import annotations
 
-from handcad.control.driver import ServoDriver
+from handcad.control.driver import ServoDriver, ServoError
 
 
 class BeetrootDriver(ServoDriver):
@@ -36,7 +38,10 @@ class BeetrootDriver(ServoDriver):
         pass
 
     def _send_off(self, channel: int) -> None:
-        self._line(f"F{channel} P0", f"sending finger {channel} to 0")
+        # "P0" is not limp: it drives the finger to the low end of its range, the closed end of a reversed
+        # servo. The protocol has no command that stops the pulses.
+        raise ServoError(f"{self.name} has no command that stops the servo pulses (finger {channel}): "
+                         "switch the servo power off")
 
     def grip(self, number: int) -> None:
         self._line(f"G{int(number)}", "selecting a grip")

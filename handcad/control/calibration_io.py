@@ -33,6 +33,14 @@ MIN_SPAN_US = 1.0
 OFF = "off"                               # safe_pose value: stop the pulses instead of a preset
 
 
+def pulse_for_angle(angle_deg: float, pulse_min_us: float, pulse_max_us: float, travel_deg: float,
+                    direction: int) -> float:
+    """Pulse for a horn angle over the catalogue range: the angle counts from the open side of the travel,
+    so a reversed servo (direction -1) runs from the high pulse down. The inverse of ServoCal.angle_for."""
+    u = angle_deg / travel_deg if direction == 1 else 1.0 - angle_deg / travel_deg
+    return pulse_min_us + u * (pulse_max_us - pulse_min_us)
+
+
 @dataclass(frozen=True)
 class ServoCal:
     name: str
@@ -59,10 +67,6 @@ class ServoCal:
     @property
     def hi_us(self) -> float:
         return max(self.open_pulse_us, self.closed_pulse_us)
-
-    @property
-    def is_thumb(self) -> bool:
-        return self.name in THUMB_SERVOS
 
     def pulse(self, fraction: float) -> float:
         """Pulse width for a fraction (clamped to [0, 1]): 0 = open, 1 = closed."""
@@ -256,8 +260,7 @@ def sample_calibration(*, speed_limit: int = 40, accel_limit: int = 10, thumb_le
     """
     def servo(ch, drives, o_deg, c_deg, direction=1):
         def pulse(a):
-            u = a / 180.0 if direction == 1 else 1.0 - a / 180.0
-            return round(500.0 + u * 1900.0, 1)
+            return round(pulse_for_angle(a, 500.0, 2400.0, 180.0, direction), 1)
         return {"channel": ch, "model": "MG90S", "drives": drives, "pulse_min_us": 500.0, "pulse_max_us": 2400.0,
                 "travel_deg": 180.0, "pulley_radius_mm": 9.0,
                 "excursion_mm": round(9.0 * math.radians(abs(c_deg - o_deg)), 1),

@@ -52,7 +52,6 @@ class GraspController:
         self.sleep, self.clock, self.warn = sleep, clock, warn or (lambda msg: None)
         self.started = False
         self.current: dict[str, float] | None = None     # fractions last commanded; None = unknown
-        self.last_pose: str | None = None
 
     # -- setup -----------------------------------------------------------------
     def start(self) -> None:
@@ -110,7 +109,6 @@ class GraspController:
             self.sleep(lead)
         self._send(second, target)
         self.current = dict(target)
-        self.last_pose = name
         return "close" if closing else "open"
 
     def grasp(self, name: str) -> str:
@@ -155,7 +153,7 @@ class GraspController:
                     except KeyboardInterrupt:
                         pass
                 self._send(THUMB_SERVOS, target)
-                self.current, self.last_pose = dict(target), pose
+                self.current = dict(target)
                 return f"hand sent to safe pose '{pose}'"
             except Exception:
                 pass

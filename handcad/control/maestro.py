@@ -33,8 +33,6 @@ ERROR_BITS = {
 }
 ERROR_MASK = (1 << 9) - 1
 MAX_VALUE = (1 << 14) - 1
-CHANNELS = {"pololu_micro_maestro_6": 6, "pololu_mini_maestro_12": 12,
-            "pololu_mini_maestro_18": 18, "pololu_mini_maestro_24": 24}
 
 
 def _u14(value: int, what: str) -> tuple[int, int]:

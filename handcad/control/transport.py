@@ -17,7 +17,6 @@ class Transport(Protocol):
     def write(self, data: bytes, what: str) -> None: ...
     def read(self, n: int, what: str) -> bytes: ...
     def pending(self) -> int: ...
-    def discard_input(self) -> None: ...
     def close(self) -> None: ...
 
 
@@ -89,11 +88,6 @@ class SerialTransport:
         except self._faults as err:
             raise self._lost("checking for input", err) from None
 
-    def discard_input(self) -> None:
-        try:
-            self._ser.reset_input_buffer()
-        except self._faults as err:
-            raise self._lost("clearing input", err) from None
 
     def close(self) -> None:
         try:
@@ -121,9 +115,6 @@ class LoopbackTransport:
 
     def pending(self) -> int:
         return len(self._rx)
-
-    def discard_input(self) -> None:
-        self._rx.clear()
 
     def close(self) -> None:
         self.closed = True
