@@ -15,7 +15,7 @@ import numpy as np
 
 from handcad import kinematics
 from handcad.errors import InputError
-from handcad.parts.params import gp_trsf, rot_x, translate
+from handcad.parts.params import PartParams, gp_trsf, rot_x, translate
 from handcad.parts.thumb import metacarpal_frame, open_abduction
 from handcad.profile import FINGERS
 
@@ -82,8 +82,12 @@ def body_transforms(design, pose: Pose) -> dict[str, np.ndarray]:
     return out
 
 
-def contacts(parts) -> dict[tuple[str, str], tuple[float, float]]:
-    """Pairs meant to touch or mate, with their intended (min, max) clearance in mm; all other pairs must not meet."""
+def contacts(parts, params=None) -> dict[tuple[str, str], tuple[float, float]]:
+    """Pairs meant to touch or mate, with their intended (min, max) clearance in mm; all other pairs must not meet.
+    ``params``: the PartParams the parts were built with (defaults if None): the strip and sheet pockets'
+    side clearance; a servo in its mount takes the mount's own clearance."""
+    params = PartParams() if params is None else params
+    side_c = params.strip_side_clearance
     names = {p.name: p for p in parts}
     out = {}
 
@@ -95,7 +99,6 @@ def contacts(parts) -> dict[tuple[str, str], tuple[float, float]]:
         shells = [n for n in names if n.startswith(f"{f}_link") and names[n].family in ("finger_shell", "thumb")]
         for n in shells:
             p = names[n]
-            side_c = 0.3 if "strip_side" not in p.meta else p.meta["strip_side"]
             add(n, f"{f}_flexure", 0.0, side_c)
             if n.endswith("_dorsal"):
                 add(n, f"{f}_pet", 0.0, side_c)            # the sheet lies in the dorsal half's pocket, on the strip
@@ -109,17 +112,18 @@ def contacts(parts) -> dict[tuple[str, str], tuple[float, float]]:
                 add("palm_upper", n, 0.0, gap)             # link 1 on its palm column, across the base flexure
         add(f"{f}_flexure", f"{f}_pet", 0.0, 0.0)
         if f != "thumb":
-            add("palm_upper", f"{f}_flexure", 0.0, 0.3)
-            add("palm_upper", f"{f}_pet", 0.0, 0.3)
+            add("palm_upper", f"{f}_flexure", 0.0, side_c)
+            add("palm_upper", f"{f}_pet", 0.0, side_c)
     for n in ("thumb_link1_palmar", "thumb_link1_dorsal"):
         add("thumb_base", n, 0.0, 0.0)
     add("thumb_base", "servo_thumb_abduction", 0.0, 0.0)
     for n, p in names.items():
         if p.family == "servo":
             s = n[len("servo_"):]
-            add(n, f"servo_mount_{s}", 0.0, 0.3)
-            add(f"pulley_{s}", n, 0.0, 0.0)
             mount = names.get(f"servo_mount_{s}")
+            if mount is not None:
+                add(n, f"servo_mount_{s}", 0.0, float(mount.meta.get("clearance_mm", params.servo_clearance)))
+            add(f"pulley_{s}", n, 0.0, 0.0)
             if mount is not None:
                 add(f"servo_mount_{s}", mount.meta.get("holder", "palm_lower"), 0.0, 0.0)
     add("palm_lower", "palm_upper", 0.0, 0.0)
