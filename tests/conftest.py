@@ -11,6 +11,19 @@ def adult_design():
     return pipeline.optimize(load_profile("adult"), seed=0)
 
 
+@pytest.fixture(scope="session")
+def child_optimized():
+    """The child profile optimized with seed 0 at the paper's budgets (as `make parts USER=child`)."""
+    return pipeline.optimize(load_profile("child"), seed=0)
+
+
+@pytest.fixture(scope="session")
+def quick_designs():
+    """Every profile optimized with seed 0 at budget_scale 0.3: {name: design}."""
+    from handcad.profile import known_profiles
+    return {n: pipeline.optimize(load_profile(n), seed=0, budget_scale=0.3) for n in known_profiles()}
+
+
 def _export(tmp_path_factory, design, name):
     from handcad import export as X
     from handcad.writers import DEFAULT_WRITERS
@@ -27,6 +40,6 @@ def paper_set(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def child_set(tmp_path_factory):
+def child_set(tmp_path_factory, child_optimized):
     """The child profile, optimized with seed 0 at the paper's budget (as `make parts USER=child`), exported once."""
-    return _export(tmp_path_factory, pipeline.optimize(load_profile("child"), seed=0), "child")
+    return _export(tmp_path_factory, child_optimized, "child")

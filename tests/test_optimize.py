@@ -64,9 +64,9 @@ def test_other_seeds_valid_and_at_least_the_paper(seed):
 
 
 @pytest.mark.parametrize("name", [n for n in known_profiles() if n != "adult"])
-def test_every_profile_optimizes_to_a_valid_scaled_design(name, adult_design):
+def test_every_profile_optimizes_to_a_valid_scaled_design(name, adult_design, quick_designs):
     prof = load_profile(name)
-    d = pipeline.optimize(prof, seed=0, budget_scale=0.3)
+    d = quick_designs[name]
     rep = pipeline.evaluate_report(d)
     assert all(c["ok"] for c in rep["constraints"].values()), rep["constraints"]
     assert all(b["ok"] for b in rep["bounds"].values())

@@ -273,17 +273,16 @@ def test_bad_inputs():
 
 # --- the optimized child thumb: a nearly flat metacarpal on the hub plane ------------
 
-def test_optimized_child_thumb_link1_has_no_feather_edges():
+def test_optimized_child_thumb_link1_has_no_feather_edges(child_optimized):
     """The child optimum has theta_2t ~ 7 deg: the hub-plane trim meets the metacarpal's faces at a shallow
     angle. The feather edges are cut back: no wall of the link-1 halves is thinner than the printable wall,
     and both halves still sit on the hub plane z = 0."""
     from handcad import check as C
     from handcad import mesh as M
-    from handcad import pipeline
     from handcad.parts.params import load_hardware
     from handcad.parts.thumb import build_thumb
 
-    d = pipeline.optimize(load_profile("child"), seed=0)
+    d = child_optimized
     assert d.thumb.theta_2t < 20.0                     # shallower than the checker's wall angle
     limits = C.Limits(wall_samples_per_mm2=4.0, wall_samples_max=20000)
     parts = {p.name: p for p in build_thumb(d, PartParams(), load_hardware())}
@@ -313,16 +312,15 @@ def _segment_manifold(p0, p1, r):
 
 
 @pytest.mark.parametrize("which", ["paper", "adult", "child"])
-def test_cable_paths_open(which, adult_design):
+def test_cable_paths_open(which, adult_design, child_optimized):
     """Each cable's straight runs (pulley groove -> floor hole -> palm cavity in the wrist-bay layout, pulley
     -> lid channel in the palm layout, the thumb cable's guide) meet no printed palm piece, wrist bay or servo
     mount; the floor holes stay the printable wall clear of the palm, bay and abduction-housing walls."""
     from handcad import mesh as M
-    from handcad import pipeline
     from handcad.parts.params import load_hardware
 
     d = {"paper": dz.paper_design, "adult": lambda: adult_design,
-         "child": lambda: pipeline.optimize(load_profile("child"), seed=0)}[which]()
+         "child": lambda: child_optimized}[which]()
     parts = {p.name: p for p in build_parts(d)}
     pl = parts["palm_lower"]
     assert pl.meta["layout"] == "palm" or which != "paper"

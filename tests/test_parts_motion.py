@@ -12,12 +12,10 @@ import numpy as np
 import pytest
 
 from handcad import design as dz
-from handcad import pipeline
 from handcad.parts import build_parts
 from handcad.parts import assembly as A
 from handcad.parts import sweep as S
 from handcad.parts.params import load_hardware
-from handcad.profile import load_profile
 
 pytestmark = pytest.mark.slow
 PROFILES = ("adult", "child", "teen", "small_adult", "large_adult")
@@ -36,21 +34,21 @@ def paper():
 
 
 @pytest.fixture(scope="module")
-def opt_adult():
-    return _build(pipeline.optimize(load_profile("adult"), seed=0))
+def opt_adult(adult_design):
+    return _build(adult_design)
 
 
 @pytest.fixture(scope="module")
-def opt_child():
-    return _build(pipeline.optimize(load_profile("child"), seed=0))
+def opt_child(child_optimized):
+    return _build(child_optimized)
 
 
 @pytest.fixture(scope="module")
-def quick_builds():
+def quick_builds(quick_designs):
     """Every profile optimized at budget_scale 0.3, built once: {name: (design, parts | exception, seconds)}."""
     out = {}
     for name in PROFILES:
-        d = pipeline.optimize(load_profile(name), seed=0, budget_scale=0.3)
+        d = quick_designs[name]
         try:
             out[name] = _build(d)
         except Exception as e:   # reported by the test, per profile
