@@ -490,6 +490,42 @@ def part_checks(g: PartGeom, limits: Limits, design=None) -> Report:
     return rep
 
 
+def cable_route_checks(model: Model, limits: Limits) -> Report:
+    """The cables' routes through the palm (a part's meta ``cable_routes``: [{servo, points (world polyline
+    at the open pose), fleet_angle_deg, fleet_limit_deg, entry_face_angle_deg?}]): every straight run, a
+    capsule of the cable's radius, cuts no part (servo bodies, pulleys, hub and palm pieces included); the
+    run off the pulley stays inside the fleet-angle limit; the thumb cable meets its entry face steeply
+    enough not to cut the metacarpal."""
+    import manifold3d
+    from handcad.parts.routing import ENTRY_MIN_ANGLE_DEG
+    rep = Report()
+    boxes = {n: _aabb(g.manifold) for n, g in model.parts.items() if g.mesh_world is not None}
+    for owner, g in model.parts.items():
+        for route in g.meta.get("cable_routes") or []:
+            label = f"{route['servo']} cable"
+            cable = cable_diameter_mm(g.meta)
+            if cable is None:
+                rep.add("cable_route", (owner,), False, None, "cable diameter", "", f"{label}: no hardware table")
+                continue
+            pts = np.asarray(route["points"], dtype=float)
+            caps = [_cylinder_between(pts[i], pts[i + 1], cable / 2.0) for i in range(len(pts) - 1)]
+            tool = manifold3d.Manifold.batch_boolean(caps, manifold3d.OpType.Add) if len(caps) > 1 else caps[0]
+            tb = _aabb(tool)
+            cuts = {n: _overlap(tool, model.parts[n].manifold) for n, b in boxes.items() if _aabb_gap(tb, b) == 0.0}
+            worst = max(cuts.values(), default=0.0)
+            hit = tuple(sorted(n for n, v in cuts.items() if v > limits.collision_tolerance_mm3)) or (owner,)
+            rep.add("cable_route", hit, worst <= limits.collision_tolerance_mm3, worst, limits.collision_tolerance_mm3,
+                    "mm3 cut", f"{label}: {len(pts) - 1} straight runs, a {cable:g} mm cable, against every part")
+            if "fleet_angle_deg" in route:
+                fa, fl = float(route["fleet_angle_deg"]), float(route["fleet_limit_deg"])
+                rep.add("cable_fleet_angle", (owner,), fa <= fl, fa, fl, "deg", f"{label}: off the pulley, out of the groove plane")
+            if "entry_face_angle_deg" in route:
+                ea = float(route["entry_face_angle_deg"])
+                rep.add("cable_entry_angle", (owner,), ea >= ENTRY_MIN_ANGLE_DEG, ea, ENTRY_MIN_ANGLE_DEG, "deg",
+                        f"{label}: onto the metacarpal's entry face")
+    return rep
+
+
 # --- pairs of parts ---------------------------------------------------------------
 
 def _aabb(man):
@@ -968,6 +1004,7 @@ def run_checks(model: Model, limits: Limits | None = None, assembly=None, motion
         rep.extend(part_checks(g, limits, model.design))
     rep.extend(contact_checks(model, limits))
     rep.extend(static_overlap(model, limits))
+    rep.extend(cable_route_checks(model, limits))
     if motion:
         rep.extend(motion_checks(model, limits, assembly or default_assembly()))
     return rep

@@ -163,6 +163,19 @@ def from_manifold(man):
                            np.asarray(mm.tri_verts, dtype=np.int64), process=False)
 
 
+def segment_manifold(p0, p1, r, segments: int = 24):
+    """A manifold3d cylinder of radius r from point p0 to point p1 (flat ends)."""
+    import manifold3d
+    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+    v = p1 - p0
+    length = float(np.linalg.norm(v))
+    z = v / length
+    x = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
+    x /= np.linalg.norm(x)
+    T = np.column_stack([x, np.cross(z, x), z, p0])
+    return manifold3d.Manifold.cylinder(length, r, r, segments).transform(T.tolist())
+
+
 def matrix3x4(T) -> np.ndarray:
     """The 3x4 affine part of a 4x4 matrix, as manifold3d's ``transform`` wants it."""
     return np.ascontiguousarray(np.asarray(T, dtype=np.float64)[:3, :4])

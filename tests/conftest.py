@@ -24,6 +24,14 @@ def quick_designs():
     return {n: pipeline.optimize(load_profile(n), seed=0, budget_scale=0.3) for n in known_profiles()}
 
 
+@pytest.fixture(scope="session")
+def profile_designs(adult_design, child_optimized):
+    """Every profile optimized with seed 0 at the paper's budgets (what `make parts USER=<name>` builds)."""
+    from handcad.profile import known_profiles
+    done = {"adult": adult_design, "child": child_optimized}
+    return {n: done.get(n) or pipeline.optimize(load_profile(n), seed=0) for n in known_profiles()}
+
+
 def _export(tmp_path_factory, design, name):
     from handcad import export as X
     from handcad.writers import DEFAULT_WRITERS

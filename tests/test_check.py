@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import math
 import shutil
 import sys
 from pathlib import Path
@@ -167,6 +168,22 @@ def test_two_overlapping_parts_fail_static_overlap():
     assert bad and bad[0].parts == ("a", "b") and bad[0].figure == pytest.approx(500.0, rel=1e-3)
     b2 = geom(box_mesh((10, 10, 10), at=(10.5, 0, 0)), name="b")
     assert C.static_overlap(_model([a, b2]), LIMITS).ok
+
+
+def test_cable_route_through_a_part_fails_and_names_it():
+    wall = geom(box_mesh((10, 10, 10)), name="wall")
+    route = {"servo": "index", "points": [[-20, 0, 0], [-20, 0, 20], [20, 0, 20]],
+             "fleet_angle_deg": 0.0, "fleet_limit_deg": 5.0}
+    owner = geom(box_mesh((2, 2, 2), at=(0, 30, 0)), name="palm_lower", meta={"cable_routes": [route], "cable_diameter_mm": 0.5})
+    assert C.cable_route_checks(_model([wall, owner]), LIMITS).ok
+    through = dict(route, points=[[-20, 0, 0], [20, 0, 0]])
+    owner.meta["cable_routes"] = [through]
+    bad = failed(C.cable_route_checks(_model([wall, owner]), LIMITS), "cable_route")
+    assert bad and bad[0].parts == ("wall",) and bad[0].figure == pytest.approx(10 * math.pi * 0.25 ** 2, rel=0.05)
+    owner.meta["cable_routes"] = [dict(route, fleet_angle_deg=7.0), dict(route, servo="thumb_flexion", entry_face_angle_deg=5.0)]
+    rep = C.cable_route_checks(_model([wall, owner]), LIMITS)
+    assert [r.figure for r in failed(rep, "cable_fleet_angle")] == [7.0]
+    assert [r.figure for r in failed(rep, "cable_entry_angle")] == [5.0]
 
 
 def test_contact_clearance_range():

@@ -300,48 +300,61 @@ def test_optimized_child_thumb_link1_has_no_feather_edges(child_optimized):
 
 # --- every tendon has an open straight path through the palm pieces ------------------
 
-def _segment_manifold(p0, p1, r):
-    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
-    v = p1 - p0
-    length = float(np.linalg.norm(v))
-    z = v / length
-    x = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
-    x /= np.linalg.norm(x)
-    T = np.column_stack([x, np.cross(z, x), z, p0])
-    return manifold3d.Manifold.cylinder(length, r, r, 24).transform(T.tolist())
-
-
 @pytest.mark.parametrize("which", ["paper", "adult", "child"])
 def test_cable_paths_open(which, adult_design, child_optimized):
-    """Each cable's straight runs (pulley groove -> floor hole -> palm cavity in the wrist-bay layout, pulley
-    -> lid channel in the palm layout, the thumb cable's guide) meet no printed palm piece, wrist bay or servo
-    mount; the floor holes stay the printable wall clear of the palm, bay and abduction-housing walls."""
+    """Each cable's straight runs (pulley groove -> floor hole -> guide tube -> palm cavity -> lid channel in
+    the wrist-bay layout, pulley -> lid channel in the palm layout, the thumb cable on to its entry on the
+    metacarpal) meet no part at all: palm pieces, wrist bay, mounts, servo bodies, pulleys, the thumb hub and
+    links; each leaves its pulley inside the fleet-angle limit and reaches the thumb's entry face steeply;
+    the floor holes stay the printable wall clear of the palm, bay and abduction-housing walls."""
     from handcad import mesh as M
     from handcad.parts.params import load_hardware
+    from handcad.parts.routing import ENTRY_MIN_ANGLE_DEG
 
     d = {"paper": dz.paper_design, "adult": lambda: adult_design,
          "child": lambda: child_optimized}[which]()
     parts = {p.name: p for p in build_parts(d)}
     pl = parts["palm_lower"]
     assert pl.meta["layout"] == "palm" or which != "paper"
+    # the fingers' links and strips lie beyond the lid: every part from the palm's top down is tested
     solids = {n: M.to_manifold(M.tessellate(p.shape)) for n, p in parts.items()
-              if n in ("palm_lower", "palm_upper", "wrist_bay") or p.family == "servo_mount"}
+              if p.family in ("palm", "wrist_bay", "servo_mount", "servo", "pulley", "thumb")}
+    assert {"servo_thumb_abduction", "pulley_index", "thumb_base", "thumb_link1_palmar"} <= set(solids)
     r = load_hardware().cable_diameter_mm / 2
     routes = pl.meta["cable_routes"]
     assert {x["servo"] for x in routes} == {"index", "middle", "ring_pinky", "thumb_flexion"}
     for route in routes:
         pts = route["points"]
         for a, b in zip(pts, pts[1:]):
-            cyl = _segment_manifold(a, b, r)
+            cyl = M.segment_manifold(a, b, r)
             hit = {n: (cyl ^ s).volume() for n, s in solids.items()}
             assert all(v < 1e-3 for v in hit.values()), (route["servo"], a, b, {n: v for n, v in hit.items() if v >= 1e-3})
+        assert 0.0 <= route["fleet_angle_deg"] <= route["fleet_limit_deg"], route
+        if route["servo"] == "thumb_flexion":
+            assert route["entry_face_angle_deg"] >= ENTRY_MIN_ANGLE_DEG, route
     holes = pl.meta["cable_holes"]
-    assert len(holes) == (3 if pl.meta["layout"] == "wrist_bay" else 0)
+    assert len(holes) == (4 if pl.meta["layout"] == "wrist_bay" else 0)
     for h in holes:     # a hole's full bore, a little past both floor faces, is open
         x, y = h["xy"]
         z0, z1 = h["z_mm"]
-        cyl = _segment_manifold((x, y, z0 - 1.0), (x, y, z1 + 1.0), h["radius_mm"] - 0.05)
+        cyl = M.segment_manifold((x, y, z0 - 1.0), (x, y, z1 + 1.0), h["radius_mm"] - 0.05)
         assert all((cyl ^ s).volume() < 1e-3 for s in solids.values()), h
-        # the printable wall all round: a bore grown by 0.8 mm meets the palm pieces only in the floor
-        grown = _segment_manifold((x, y, z1), (x, y, z1 + 5.0), h["radius_mm"] + 0.8 - 0.05)
-        assert all((grown ^ s).volume() < 1e-3 for s in solids.values()), h
+        top = h["guide_tube_top_mm"]
+        if top is None:     # the printable wall all round: a bore grown by 0.8 mm meets the palm only in the floor
+            grown = M.segment_manifold((x, y, z1), (x, y, z1 + 5.0), h["radius_mm"] + 0.8 - 0.05)
+            assert all((grown ^ s).volume() < 1e-3 for s in solids.values()), h
+        else:               # a guide tube: its bore is open to the mouth, and the tube stands there round it
+            bore = M.segment_manifold((x, y, z1), (x, y, top + 1.0), h["radius_mm"] - 0.05)
+            assert all((bore ^ s).volume() < 1e-3 for s in solids.values()), h
+            ring = M.segment_manifold((x, y, z1 + 0.5), (x, y, top - 1.0), h["guide_tube_radius_mm"] - 0.05)
+            wall = math.pi * ((h["guide_tube_radius_mm"] - 0.05) ** 2 - h["radius_mm"] ** 2) * (top - 1.5 - z1)
+            assert (ring ^ solids["palm_lower"]).volume() == pytest.approx(wall, rel=0.03), h
+
+
+def test_no_clear_cable_route_is_refused_by_name(child_optimized, monkeypatch):
+    """Where no floor hole gives a cable a clear run (here: every run refused), the build stops with an
+    InputError naming the wrist bay's cable holes: it never writes a part set with a blocked cable."""
+    from handcad.parts import routing as rt
+    monkeypatch.setattr(rt, "rise", lambda z0, z1, clear: None)
+    with pytest.raises(InputError, match=r"wrist-bay layout.*cable holes.*clear route"):
+        build_parts(child_optimized)

@@ -1,7 +1,7 @@
 """Whole-motion clearance, fasteners counted from the CAD, contact gaps, and every optimized profile builds.
 
 Designs: the paper's, the optimized adult and child (``pipeline.optimize(..., seed=0)``) and, for the
-build test, every profile at ``budget_scale=0.3``. Each design is built once (module fixtures).
+build test, every profile at the paper's budgets. Each design is built once (module fixtures).
 """
 from __future__ import annotations
 
@@ -44,11 +44,13 @@ def opt_child(child_optimized):
 
 
 @pytest.fixture(scope="module")
-def quick_builds(quick_designs):
-    """Every profile optimized at budget_scale 0.3, built once: {name: (design, parts | exception, seconds)}."""
+def profile_builds(profile_designs):
+    """Every profile as `make parts USER=<name>` optimizes it, built once: {name: (design, parts | exception,
+    seconds)}. (Not the quick budget: some of those designs leave a cable no clear route through the
+    wrist bay, and the build then refuses them with an InputError naming the cable holes.)"""
     out = {}
     for name in PROFILES:
-        d = quick_designs[name]
+        d = profile_designs[name]
         try:
             out[name] = _build(d)
         except Exception as e:   # reported by the test, per profile
@@ -211,8 +213,8 @@ def test_contact_gaps_in_range(which, request, manifolds):
 # --- 4. every optimized profile builds; 5. fast, one solid each -------------------------------
 
 @pytest.mark.parametrize("name", PROFILES)
-def test_every_profile_builds(name, quick_builds):
-    d, parts, seconds = quick_builds[name]
+def test_every_profile_builds(name, profile_builds):
+    d, parts, seconds = profile_builds[name]
     assert not isinstance(parts, Exception), f"{name}: {type(parts).__name__}: {parts}"
     assert len([p for p in parts.values() if p.family == "finger_shell"]) == 16
     for p in parts.values():

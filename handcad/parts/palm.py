@@ -9,7 +9,10 @@ servos stand in two rows inside the palm (long axis vertical, shaft along
 x, the cable leaving its pulley straight up into its finger column). If the
 palm is too short for that (small profiles), layout "wrist_bay": the cable
 servos move to a ``wrist_bay`` box below the palm, cables run up through
-the palm floor. The lowest piece carries the wrist flange.
+holes in the palm floor, each in its pulley's groove plane, and on through a
+printed guide tube where the straight run would meet the abduction housing,
+the thumb hub or the thumb's swept region (:mod:`handcad.parts.routing`).
+The lowest piece carries the wrist flange.
 """
 from __future__ import annotations
 
@@ -21,12 +24,15 @@ import cadquery as cq
 import numpy as np
 
 from handcad import kinematics
+from handcad.errors import InputError
+from handcad.mesh import segment_manifold
 from handcad.parts import Part
 from handcad.parts import clearance as cl
 from handcad.parts import pulley as pl
+from handcad.parts import routing as rt
 from handcad.parts import servo as sv
 from handcad.parts.params import box, cut, cylinder, frame, fuse, on_bed, prism_x, transform
-from handcad.parts.thumb import hub_radius, metacarpal_frame, open_abduction, thumb_geom
+from handcad.parts.thumb import entry_local, entry_normal, entry_x_max, hub_radius, metacarpal_frame, open_abduction, thumb_geom
 from handcad.profile import FINGERS
 
 BIG = 1000.0
@@ -219,17 +225,67 @@ def build_palm(design, geoms, params, hw) -> list[Part]:
     y_back = foot[1, 1] - w
     z_bot = min(abd_b[0, 2], min((p.bounds(params)[0, 2] for p in (place or {}).values()), default=BIG)) - c - params.palm_floor
     parts = []
+    ab = abd_b + np.array([[-c - w] * 3, [c + w] * 3])      # the abduction servo's housing (outer)
+    r_cab = hw.cable_diameter_mm / 2
+    r_hole = tg.channel_diameter                           # floor holes and guide tubes: bore radius
+    r_tube = r_hole + params.guide_tube_wall
     # servos, pulleys, mounts
+    bay_b, bay_holes, bay_shift = None, None, 0.0
+    # cable routes (handcad.parts.routing): each cable leaves its pulley in the groove plane and bends only
+    # at a floor hole, a guide tube's mouth, a lid channel or the thumb's entry hole
+    M = metacarpal_frame(design, open_abduction(design))
+    entry0 = (M @ entry_local(design, tg))[:3]
+    grow = r_cab + c
+    thumb_m = sweep_m[-1]           # the thumb's swept region: no finger cable runs through it, no guide tube meets it
+    z_floor = z_bot + params.palm_floor
+    targets = {n: np.array([*lines[f], z_split]) for n, f in (("index", "index"), ("middle", "middle"), ("ring_pinky", "ring"))}
+    targets["thumb_flexion"] = entry0
+
+    def thumb_entry(x, y):
+        """(entry point, outward normal) on the metacarpal for a cable coming from beside (x, y): the side face
+        towards it."""
+        side = 1 if float(M[:2, 0] @ (np.array([x, y]) - entry0[:2])) >= 0 else -1
+        return (M @ entry_local(design, tg, 0.0, side))[:3], M[:3, :3] @ entry_normal(tg, side), side
+
+    def target_of(n, x, y):
+        return thumb_entry(x, y)[0] if n == "thumb_flexion" else targets[n]
+
+    def tube_box(x, y, z):
+        return np.array([[x - r_tube, y - r_tube, z_floor], [x + r_tube, y + r_tube, z]])
+
+    def bay_router(place_):
+        """route(servo, x, y, placed) -> guide-tube mouth z (z_floor: no tube) for a floor hole at (x, y), or
+        None; ``placed``: {servo: ((x, y), mouth z)} of the holes placed before it, whose tubes its run must
+        pass and whose runs its tube must not block."""
+        boxes = [q.bounds(params) for q in place_.values()] + [abd_b, ab]
+
+        def route(n, x, y, placed):
+            thumb = n == "thumb_flexion"
+            others = [tube_box(*xy, z) for xy, z in placed.values() if z > z_floor]
+            runs = [(np.array([*xy, z]), target_of(m, *xy)) for m, (xy, z) in placed.items()]
+            # the finger cables keep out of the palm's notch round the hub, the thumb's own cable only out of
+            # the hub (it crosses the notch to its entry)
+            discs = [(0.0, 0.0, hub_r, -params.thumb_hub_height, 0.0) if thumb else (0.0, 0.0, r_notch, notch_b[0, 2], notch_b[1, 2])]
+            target, normal, _ = thumb_entry(x, y) if thumb else (targets[n], None, 0)
+
+            def clear(z):
+                """True: this mouth height works; False: it does not; STOP: no higher one can (the tube
+                would meet the thumb's swept region or block a run placed before)."""
+                if thumb and rt.face_angle_deg((x, y, z), target, normal) < rt.ENTRY_MIN_ANGLE_DEG:
+                    return False
+                if rt.seg_hits((x, y, z), target, boxes + others, grow, discs):
+                    return False
+                if z > z_floor:
+                    tb = tube_box(x, y, z)
+                    if any(rt.seg_hits(a, b, [tb], grow) for a, b in runs) or _meets(tb, [thumb_m], 0.0):
+                        return rt.STOP
+                return thumb or (_cable_m((x, y, z), target, r_cab) ^ thumb_m).is_empty()
+            return rt.rise(z_floor, target[2] - grow, clear)
+        return route
+
     if place is None:
-        place = layout_bay(radii, hw, params, 0.5 * (foot[0, 0] + foot[1, 0]), foot[0, 1], z_bot - c)
+        place, bay_b, bay_holes, bay_shift = _plan_bay(radii, hw, params, foot, z_bot, ab, r_notch, r_hole, r_tube, bay_router)
     allp = dict(place, thumb_abduction=abd)
-    bay_b = None
-    ab = abd_b + np.array([[-c - w] * 3, [c + w] * 3])
-    if layout == "wrist_bay":
-        sb = [p.bounds(params) for p in place.values()]
-        bay_b = np.array([np.min([b[0] for b in sb], 0) - c - w, np.max([b[1] for b in sb], 0) + c + w])
-        bay_b[0, 2] -= params.palm_floor - w
-        bay_b[1, 2] = z_bot
     for n, p in allp.items():
         env = transform(sv.envelope(p.spec), p.T)
         inv = np.linalg.inv(p.T)
@@ -262,56 +318,60 @@ def build_palm(design, geoms, params, hw) -> list[Part]:
     tools.append(box(*(abd_b + np.array([[-params.servo_clearance] * 3, [params.servo_clearance] * 3])).T.ravel()))
     n_walls = len(tools)          # the box cavities (they make the walls); the pocket tools follow
     tools.append(cylinder(r_notch, (0, 0, abd_b[1, 2] - c), (0, 0, z_notch)))
-    # thumb cable guide: from the thumb pulley to the metacarpal's cable entry
-    r_cab = hw.cable_diameter_mm / 2
-    M = metacarpal_frame(design, open_abduction(design))
-    entry = (M @ np.array([0.0, -tg.half, 0.25 * design.thumb.l_1t, 1.0]))[:3]
     tp = place["thumb_flexion"]
-    d_loc = np.linalg.inv(tp.T)[:3, :3] @ (entry - tp.T[:3, 3])
-    start = tp.groove_point(params, d_loc[:2] / np.linalg.norm(d_loc[:2]))
-    tools.append(cylinder(tg.channel_diameter / 2, start, entry))
-    thumb_pts = [start, entry]
-    cable_holes, routes = [], []     # routes: the cables' straight runs (polylines) through the palm pieces
+    cable_holes, routes, tubes, tube_bores = [], [], [], []
+    entry_x, entry_side = 0.0, 0
     if layout == "palm":
+        # the thumb cable runs straight from its pulley to the entry, which moves across the metacarpal
+        # towards the groove plane (the smallest fleet angle)
+        x_t = rt.groove_plane_x(tp, params)
+        if abs(M[0, 0]) > 1e-9:
+            lim = entry_x_max(tg, params)
+            entry_x = float(np.clip((x_t - entry0[0]) / M[0, 0], -lim, lim))
+        entry = (M @ entry_local(design, tg, entry_x))[:3]
+        S = max(rt.tangent_starts(tp, entry, params, r_cab), key=lambda q: q[2])
+        tools.append(cylinder(tg.channel_diameter / 2, S, entry))
+        routes.append(dict(_route("thumb_flexion", tp, [S, entry], params, r_cab),
+                           entry_face_angle_deg=rt.face_angle_deg(S, entry, M[:3, :3] @ entry_normal(tg, 0))))
         for n, f in (("index", "index"), ("middle", "middle"), ("ring_pinky", "ring")):
             xy = lines[f]
             k = (place[n].radius + r_cab) / place[n].radius      # the cable's axis on the groove
             pt = min((place[n].groove_point(params, (0.0, sg * k)) for sg in (-1.0, 1.0)), key=lambda q: np.linalg.norm(q[:2] - xy))
-            routes.append({"servo": n, "points": [[float(v) for v in pt], [float(xy[0]), float(xy[1]), float(z_split)],
-                                                  [float(xy[0]), float(xy[1]), float(bases[f][2])]]})
-    if layout == "wrist_bay":
-        # the finger cables rise from their pulleys through holes in the palm floor; each hole opens into
-        # the palm cavity above and the bay cavity below, clear of every wall (the abduction housing too)
-        # by the printable wall, and from each other (the thumb cable runs in its own guide, above)
-        r_hole = tg.channel_diameter
-        palm_cav = np.array([foot[0] + w, foot[1] - w])
-        bay_cav = bay_b[:, :2] + np.array([[w, w], [-w, -w]])
+            routes.append(_route(n, place[n], [pt, np.array([xy[0], xy[1], z_split]), np.array([xy[0], xy[1], bases[f][2]])],
+                                 params, r_cab))
+    else:
+        # every cable rises from its pulley, in the groove plane, through a hole in the palm floor (see
+        # _plan_bay); where the straight run on to its target would meet the abduction housing, the hub or a
+        # servo, a guide tube printed on the floor carries it up to where that run is clear
         for n, p in place.items():
-            if n == "thumb_flexion":
-                continue
-            pt = p.groove_point(params, (0.0, 1.0 if p.T[1, 1] > 0 else -1.0))
-            taken = [np.array([h["xy"], h["xy"]]) + np.array([[-r_hole] * 2, [r_hole] * 2]) for h in cable_holes]
-            x, y = _floor_hole_xy(pt[:2], r_hole + params.pocket_skin + params.pocket_skin_margin, [palm_cav, bay_cav], [ab[:, :2]] + taken)
-            tools.append(cylinder(r_hole, (x, y, z_bot - 1), (x, y, z_bot + params.palm_floor + 1)))
-            cable_holes.append({"servo": n, "groove": [float(v) for v in pt], "xy": [x, y], "radius_mm": r_hole,
-                                "z_mm": [float(z_bot), float(z_bot + params.palm_floor)]})
-            # up from the hole to the finger column, over the abduction housing if the straight run meets it
-            f = {"index": "index", "middle": "middle", "ring_pinky": "ring"}[n]
-            top = np.array([x, y, z_bot + params.palm_floor])
-            col = np.array([*lines[f], z_split])
-            hb = np.array([x, y, z_bot])
-            S = max(_tangent_starts(p, hb, params, r_cab), key=lambda q: q[2])
+            (x, y), z_mouth = bay_holes[n]
+            f = {"index": "index", "middle": "middle", "ring_pinky": "ring"}.get(n)
+            target = targets[n]
+            if f is None:
+                entry, _, entry_side = thumb_entry(x, y)
+                target = entry
+            hb, top = np.array([x, y, z_bot]), np.array([x, y, z_floor])
+            S = max(rt.tangent_starts(p, hb, params, r_cab), key=lambda q: q[2])
             pts = [S, hb, top]
-            others = [q.bounds(params) for q in allp.values()] + [ab, notch_b]
-            if _seg_hits(top, col, others, r_cab + c):
-                for zw in np.arange(top[2], z_split, 0.5):
-                    Wp = np.array([x, y, zw])
-                    if not _seg_hits(Wp, col, others, r_cab + c):
-                        pts.append(Wp)
-                        break
-            pts += [col, np.array([*lines[f], bases[f][2]])]
-            routes.append({"servo": n, "points": [[float(v) for v in q] for q in pts]})
-    routes.append({"servo": "thumb_flexion", "points": [[float(v) for v in q] for q in thumb_pts]})
+            if z_mouth > z_floor:
+                mouth = np.array([x, y, z_mouth])
+                tubes.append(cylinder(r_tube, (x, y, z_floor - params.palm_floor / 2), mouth))
+                pts.append(mouth)
+            pts.append(target)
+            bore = [cylinder(r_hole, (x, y, z_bot - 1), (x, y, max(z_mouth, z_floor) + 1))]
+            if f is not None:
+                pts.append(np.array([*lines[f], bases[f][2]]))
+            else:
+                bore.append(cylinder(tg.channel_diameter / 2, pts[-2], entry))
+            tools += bore
+            tube_bores += bore
+            cable_holes.append({"servo": n, "xy": [float(x), float(y)], "radius_mm": r_hole, "z_mm": [float(z_bot), float(z_floor)],
+                                "guide_tube_top_mm": float(z_mouth) if z_mouth > z_floor else None,
+                                "guide_tube_radius_mm": r_tube})
+            rec = _route(n, p, pts, params, r_cab)
+            if f is None:
+                rec["entry_face_angle_deg"] = rt.face_angle_deg(pts[-2], entry, M[:3, :3] @ entry_normal(tg, entry_side))
+            routes.append(rec)
     fl, ft = params.flange_margin, params.flange_thickness
     ps = hw.palm_screw
     # no pocket ends within the printable wall of a wall face it does not cut: cut through there
@@ -327,6 +387,10 @@ def build_palm(design, geoms, params, hw) -> list[Part]:
 
     rim_xy = corners(foot, z_split - ft, z_lid_top)
     base_xy = corners(foot, z_bot, z_bot + ft)
+    if bay_b is not None:   # the base plate screws into the bay's top flange: not where the bay is open below
+        r_tap = ps.tap_diameter_mm / 2 + params.pocket_skin + params.pocket_skin_margin
+        base_xy = [(x, y) for x, y in base_xy if not (bay_b[0, 0] + w - r_tap < x < bay_b[1, 0] - w + r_tap
+                                                      and bay_b[0, 1] + w - r_tap < y < bay_b[1, 1] - w + r_tap)]
 
     def holes(xy, d, z0=-BIG, z1=BIG):
         return [cylinder(d / 2, (x, y, z0), (x, y, z1)) for x, y in xy]
@@ -341,6 +405,8 @@ def build_palm(design, geoms, params, hw) -> list[Part]:
     base_d = ps.tap_diameter_mm if bay_b is None else ps.clearance_diameter_mm
     lower_s = cut(lower_s, *tools, *holes(rim_xy, ps.tap_diameter_mm, z_split - ft - 1, z_split + 1),
                   *holes(base_xy, base_d, z_bot - 1, z_bot + ft + 1))
+    if tubes:          # the guide tubes stand on the floor inside the cavity: after it is cut, then bored
+        lower_s = cut(fuse(lower_s, *tubes), *tube_bores)
     if skin_tools:     # pieces of wall the cut-through columns cut off are dropped (like the sweep islands)
         lower_s, islands_skin = _pocket(lower_s, skin_tools)
         islands_lower += islands_skin
@@ -348,7 +414,8 @@ def build_palm(design, geoms, params, hw) -> list[Part]:
     parts.append(Part("palm_lower", "palm", "pla", 1, lower_s, "palm", on_bed(lower_s, np.eye(4), np.eye(4)),
                       {"layout": layout, "screw": ps.key, "wrist_flange": bay_b is None, "z_split_mm": z_split,
                        "sweep_islands_removed_mm3": islands_lower, "fasteners": fast_lower,
-                       "skin_cuts": len(skin_tools), "cable_holes": cable_holes, "cable_routes": routes}))
+                       "skin_cuts": len(skin_tools), "cable_holes": cable_holes, "cable_routes": routes,
+                       "thumb_entry_x_mm": entry_x, "thumb_entry_side": entry_side, "bay_shift_mm": bay_shift}))
     lid = box(foot[0, 0] - fl, foot[1, 0] + fl, foot[0, 1] - fl, foot[1, 1] + fl, z_split, z_lid_top)
     lid_tools = [cylinder(geoms[f].channel_diameter / 2, (x, y, z_split - 1), (x, y, bases[f][2])) for f, (x, y) in lines.items()]
     lid_s, islands_lid = _pocket(lid, sweep_tools)
@@ -372,29 +439,6 @@ def build_palm(design, geoms, params, hw) -> list[Part]:
     return parts
 
 
-def _tangent_starts(p, target, params, r_cab) -> list[np.ndarray]:
-    """World points where a cable (axis at groove radius + r_cab) leaves placement p's groove on a tangent
-    towards target (both tangents; the radial point if target is inside)."""
-    inv = np.linalg.inv(p.T)
-    q = (inv @ np.array([*target, 1.0]))[:2]
-    rho, d = p.radius + r_cab, float(np.linalg.norm(q))
-    phi = math.atan2(q[1], q[0])
-    angs = [phi] if d <= rho else [phi + math.acos(rho / d), phi - math.acos(rho / d)]
-    gz = pl.groove_z(p.spec, params)
-    return [(p.T @ np.array([rho * math.cos(a), rho * math.sin(a), gz, 1.0]))[:3] for a in angs]
-
-
-def _seg_hits(a, b, boxes, grow) -> int:
-    """How many samples of segment a-b lie within ``grow`` of the AABBs."""
-    n = 0
-    for t in np.linspace(0.0, 1.0, 41)[1:-1]:
-        x = a + t * (b - a)
-        for bx in boxes:
-            if np.all(x > bx[0] - grow) and np.all(x < bx[1] + grow):
-                n += 1
-    return n
-
-
 def _band_radii(bands, azimuth_deg) -> list[float]:
     """Outer radii, ascending, of the thumb bands (see clearance.thumb_bands) whose span covers the azimuth."""
     out = []
@@ -404,34 +448,85 @@ def _band_radii(bands, azimuth_deg) -> list[float]:
     return sorted(out)
 
 
-def _floor_hole_xy(p, margin, inside, outside) -> tuple[float, float]:
-    """The point nearest p (x, y) at least ``margin`` inside every rectangle of ``inside`` and at least
-    ``margin`` outside every rectangle of ``outside`` (rectangles [[x0, y0], [x1, y1]]); p itself if it
-    already is, p if no such point exists."""
-    lo = np.max([r[0] for r in inside], 0) + margin
-    hi = np.min([r[1] for r in inside], 0) - margin
-    if np.any(lo > hi):
-        return float(p[0]), float(p[1])
-    cands = [(lo, hi)]
-    for r in outside:       # each rectangle splits every candidate into the (up to 4) parts beside it
-        a, b = r[0] - margin, r[1] + margin
-        nxt = []
-        for cl_, ch in cands:
-            if np.any(cl_ >= b) or np.any(ch <= a):
-                nxt.append((cl_, ch))
+def _route(servo, p, pts, params, r_cab) -> dict:
+    """A cable route record: its points and the fleet angle of its run off the pulley (and the limit)."""
+    return {"servo": servo, "points": [[float(v) for v in q] for q in pts],
+            "fleet_angle_deg": rt.fleet_angle_deg(p, pts[0], pts[1]),
+            "fleet_limit_deg": rt.fleet_limit_deg(p.radius, params, r_cab) - params.fleet_margin_deg}
+
+
+def _cable_m(a, b, r):
+    """The cable (radius r) along the run a -> b, its ends trimmed by r: they sit in their guides."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    u = (b - a) / np.linalg.norm(b - a)
+    return segment_manifold(a + r * u, b - r * u, r, 16)
+
+
+def _bay_box(place, params, z_bot) -> np.ndarray:
+    """The wrist bay's outer box around the servo placements, its top at the palm's bottom z_bot."""
+    c, w = params.part_clearance, params.palm_wall
+    sb = [p.bounds(params) for p in place.values()]
+    b = np.array([np.min([q[0] for q in sb], 0) - c - w, np.max([q[1] for q in sb], 0) + c + w])
+    b[0, 2] -= params.palm_floor - w
+    b[1, 2] = z_bot
+    return b
+
+
+BAY_ROUTE_TRIES = 16       # wrist-bay shifts whose holes fit on which the cable routes are searched
+
+
+def _plan_bay(radii, hw, params, foot, z_bot, ab, r_notch, r_hole, r_tube, router):
+    """(placements, bay box, {servo: (floor-hole (x, y), guide-tube mouth z)}, sideways shift) of the
+    wrist-bay layout; ``router(placements)`` gives route(servo, x, y, placed) -> mouth z or None.
+
+    Each hole lies in its pulley's groove plane (a line x = const of the floor), inside the palm and the bay
+    cavities, clear of the abduction housing by the printable wall and of the thumb hub's keep-out by a
+    guide tube and the part clearance, and where its cable's route on is clear (the router); holes on one
+        line keep the printable wall between their bores (tubes may merge). The bay starts under the palm's centre and
+    shifts sideways (``params.bay_shift_step``) until every hole finds its place."""
+    c, w = params.part_clearance, params.palm_wall
+    skin = params.pocket_skin + params.pocket_skin_margin
+    m1, d_sep = r_hole + skin, 2 * r_hole + skin       # bores on one line keep the printable wall between them
+    r_keep = r_notch + r_tube + c
+    palm_cav = np.array([foot[0] + w, foot[1] - w])
+    c0, half = 0.5 * (foot[0, 0] + foot[1, 0]), 0.5 * (foot[1, 0] - foot[0, 0])
+    tries = 0
+    for k in range(int(half / params.bay_shift_step) + 1):
+        for sg in ((0.0,) if k == 0 else (-1.0, 1.0)):
+            shift = sg * k * params.bay_shift_step
+            place = layout_bay(radii, hw, params, c0 + shift, foot[0, 1], z_bot - c)
+            bay_b = _bay_box(place, params, z_bot)
+            bay_cav = bay_b[:, :2] + np.array([[w, w], [-w, -w]])
+            lo, hi = np.maximum(palm_cav[0], bay_cav[0]) + m1, np.minimum(palm_cav[1], bay_cav[1]) - m1
+            by_line: dict[float, list] = {}
+            for n, p in place.items():
+                by_line.setdefault(round(rt.groove_plane_x(p, params), 9), []).append((n, float(p.T[1, 3])))
+            if any(not lo[0] <= x <= hi[0] for x in by_line):
                 continue
-            for k in (0, 1):
-                h = ch.copy(); h[k] = a[k]
-                if h[k] >= cl_[k]:
-                    nxt.append((cl_, h))
-                l_ = cl_.copy(); l_[k] = b[k]
-                if l_[k] <= ch[k]:
-                    nxt.append((l_, ch))
-        cands = nxt
-    if not cands:
-        return float(p[0]), float(p[1])
-    q = min((np.clip(p, cl_, ch) for cl_, ch in cands), key=lambda q: float(np.linalg.norm(q - p)))
-    return float(q[0]), float(q[1])
+            blocked = {x: [b for b in (rt.rect_block(x, ab[:, :2], m1), rt.disc_block(x, (0.0, 0.0), r_keep)) if b]
+                       for x in by_line}
+            lines_ = {x: sorted(prefs, key=lambda q: q[1]) for x, prefs in by_line.items()}
+            # the holes' places first (cheap), then the routes through them (a few shifts at most)
+            if any(rt.line_holes(lines_[x], lo[1], hi[1], blocked[x], d_sep, lambda n, y, placed: 0.0) is None for x in lines_):
+                continue
+            tries += 1
+            if tries > BAY_ROUTE_TRIES:
+                break
+            holes, route = {}, router(place)
+            for x, prefs in lines_.items():
+                got = rt.line_holes(prefs, lo[1], hi[1], blocked[x], d_sep, lambda n, y, on_line, x=x: route(
+                    n, x, y, {**holes, **{m: ((x, q), z) for m, (q, z) in on_line.items()}}))
+                if got is None:
+                    break
+                holes.update({n: ((x, y), z) for n, (y, z) in got.items()})
+            if len(holes) == len(place):
+                return place, bay_b, holes, shift
+        if tries > BAY_ROUTE_TRIES:
+            break
+    raise InputError("palm (wrist-bay layout)", "cable holes", "no sideways position of the wrist bay puts every "
+                     "cable's floor hole in its pulley's groove plane, clear of the abduction housing and the thumb hub, "
+                     "with a clear route on to its finger column or the thumb (tried "
+                     f"{min(tries, BAY_ROUTE_TRIES)} positions whose holes fit)")
 
 
 def _wall_planes(boxes) -> list[tuple[np.ndarray, float]]:

@@ -144,6 +144,9 @@ class PartParams:
     pulley_flange_thickness: float = 1.0
     pulley_groove_width: float = 1.5
     servo_travel_use: float = 0.8         # share of the servo's travel used for full flexion
+    guide_tube_wall: float = 1.2          # printed guide tube around a cable hole rising from the palm floor
+    fleet_margin_deg: float = 1.0         # a cable leaves its pulley at least this far inside the fleet-angle limit
+    bay_shift_step: float = 0.5           # wrist-bay layout: search step of its sideways shift (cable holes)
     # thumb
     thumb_hub_height: float = 4.0         # thumb base hub on the abduction horn
     thumb_clearance: float = 2.0          # palm around the turning thumb

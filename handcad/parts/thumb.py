@@ -38,6 +38,26 @@ def metacarpal_frame(design, abduction_deg: float) -> np.ndarray:
     return frame(X, np.cross(Z, X), Z, np.zeros(3))
 
 
+def entry_local(design, g, entry_x: float = 0.0, side: int = 0) -> np.ndarray:
+    """The cable's entry into the metacarpal (metacarpal frame, homogeneous), a quarter of l_1t up the link:
+    side 0 on the palmar face, ``entry_x`` across it; side +-1 on the side face at x = +-width/2, level with
+    the channel (a cable arriving from beside a flat metacarpal). The hole runs from there to the channel."""
+    z = 0.25 * design.thumb.l_1t
+    if side:
+        return np.array([side * g.width / 2, g.channel_y, z, 1.0])
+    return np.array([entry_x, -g.half, z, 1.0])
+
+
+def entry_normal(g, side: int = 0) -> np.ndarray:
+    """Outward normal (metacarpal frame) of the face the entry is on."""
+    return np.array([float(side), 0.0, 0.0]) if side else np.array([0.0, -1.0, 0.0])
+
+
+def entry_x_max(g, params) -> float:
+    """Largest |entry_x|: the entry hole keeps params.screw_edge_wall to the metacarpal's side."""
+    return max(0.0, g.width / 2 - params.anchor_diameter / 2 - params.screw_edge_wall)
+
+
 def thumb_geom(design, params, hw):
     return link_geom(params.thumb_thickness, params.thumb_width, (design.joint_ranges.thumb_flexion[1],),
                      params, hw, thinned=False, field="params.thumb_width")
@@ -117,7 +137,9 @@ def hub_radius(design, params, hw) -> float:
     return min(math.hypot(g.width / 2, reach) + params.thumb_clearance, params.thumb_hub_radius_max)
 
 
-def build_thumb(design, params, hw) -> list[Part]:
+def build_thumb(design, params, hw, entry_x: float = 0.0, entry_side: int = 0) -> list[Part]:
+    """The thumb's parts; ``entry_x``, ``entry_side``: where the cable enters the metacarpal (see
+    entry_local), chosen by the palm's cable routing."""
     th = design.thumb
     g = thumb_geom(design, params, hw)
     j, lb = th.l_1t, th.l_1t + th.l_2t
@@ -135,12 +157,18 @@ def build_thumb(design, params, hw) -> list[Part]:
     root = -h / math.tan(math.radians(th.theta_2t)) - h
     z_strip0 = 0.5 * j
     meta_pal, meta_dor = shell_halves(g, root, j, None, 0, None, None, 0.5 * (z_strip0 + j - g.gap / 2 - g.wedge(0)))
-    entry_z = 0.5 * z_strip0
+    e = entry_local(design, g, entry_x, entry_side)[:3]
+    if abs(entry_x) > entry_x_max(g, params) + 1e-9:
+        raise InputError("thumb entry_x", entry_x, f"must be within +-{entry_x_max(g, params):.2f} mm")
+    ch = np.array([0.0, g.channel_y, e[2]])
+    e_out = e - over * (ch - e) / np.linalg.norm(ch - e)      # the entry hole, from outside the face to the channel
     fc_pal, fc_dor, z_feather = feather_cuts(g, th.theta_2t, params.thumb_trim_wall)
     if z_feather >= z_strip0:
         raise InputError("thumb.theta_2t", th.theta_2t, f"metacarpal too flat: its feather edges on the hub plane "
                          f"are cut back to z = {z_feather:.1f} mm, past the flexure strip's start at {z_strip0:.1f} mm")
-    meta_pal = cut(meta_pal, cylinder(g.anchor_diameter / 2, (0, -h - over, entry_z), (0, g.channel_y, entry_z)), *fc_pal)
+    # a side entry runs level with the channel between the strip pocket and the palmar face: the channel's bore
+    d_entry = g.channel_diameter if entry_side else g.anchor_diameter
+    meta_pal = cut(meta_pal, cylinder(d_entry / 2, e_out, ch), *fc_pal)
     meta_dor = cut(meta_dor, *fc_dor)
     parts_local = {"thumb_link1_palmar": meta_pal, "thumb_link1_dorsal": meta_dor}
     # link 2 (proximal + distal, one rigid piece)
@@ -162,7 +190,8 @@ def build_thumb(design, params, hw) -> list[Part]:
             "l_3t_mm": th.l_3t, "theta_2t_deg": th.theta_2t, "theta_4t_deg": th.theta_4t,
             "joint_gap_mm": g.gap, "channel_diameter_mm": g.channel_diameter,
             "cable_moment_arm_mm": -g.channel_y, "wedge_half_angle_deg": list(g.wedge_deg),
-            "open_abduction_deg": open_abduction(design)}
+            "open_abduction_deg": open_abduction(design), "cable_entry_x_mm": entry_x,
+            "cable_entry_side": entry_side}
     # link 2 is bent: it is convex on each side of the bend's bisector plane (for swept-volume tests)
     b = math.radians(th.theta_4t)
     n_loc = np.array([0.0, -math.sin(b), 1.0 + math.cos(b)])

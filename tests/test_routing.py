@@ -1,0 +1,66 @@
+"""handcad.parts.routing: floor-hole search on a line, fleet-angle limit against a real pulley mesh."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from handcad import mesh as M
+from handcad.parts import pulley as pl
+from handcad.parts import routing as rt
+from handcad.parts.params import PartParams, load_hardware
+
+
+def test_free_intervals_and_nearest():
+    assert rt.free_intervals(0.0, 10.0, [(2.0, 3.0), (2.5, 5.0), (9.0, 12.0)]) == [(0.0, 2.0), (5.0, 9.0)]
+    assert rt.free_intervals(0.0, 10.0, [(-1.0, 11.0)]) == []
+    assert rt.nearest([(0.0, 2.0), (5.0, 9.0)], 3.9) == 5.0
+    assert rt.nearest([], 1.0) is None
+
+
+def test_candidates_start_nearest_and_stay_inside():
+    c = rt.candidates([(0.0, 2.0), (5.0, 9.0)], 4.0, 1.0)
+    assert c[0] == 5.0 and all(0.0 <= q <= 2.0 or 5.0 <= q <= 9.0 for q in c) and {0.0, 2.0, 9.0} <= set(c)
+
+
+def test_line_holes_keep_their_spacing_and_obey_the_route_test():
+    got = rt.line_holes([("a", 5.0), ("b", 5.0)], 0.0, 10.0, [], 3.0, lambda n, y, placed: 1.0)
+    assert abs(got["a"][0] - got["b"][0]) >= 3.0
+    # "b" routes only beyond y = 8: it gets the nearest such place
+    got = rt.line_holes([("a", 5.0), ("b", 5.0)], 0.0, 10.0, [(4.0, 4.5)], 3.0,
+                        lambda n, y, placed: y if n == "a" or y >= 8.0 else None)
+    assert got["a"][0] == 5.0 and got["b"][0] == 8.0
+    assert rt.line_holes([("a", 5.0)], 0.0, 10.0, [(-1.0, 11.0)], 3.0, lambda n, y, placed: 1.0) is None
+
+
+def test_face_angle():
+    assert rt.face_angle_deg((0, 0, 1), (0, 0, 0), np.array([0.0, 0.0, 1.0])) == pytest.approx(90.0)
+    assert rt.face_angle_deg((1, 0, 1), (0, 0, 0), np.array([0.0, 0.0, 1.0])) == pytest.approx(45.0)
+    assert rt.face_angle_deg((1, 0, -1), (0, 0, 0), np.array([0.0, 0.0, 1.0])) == pytest.approx(-45.0)
+
+
+def test_fleet_limit_matches_the_pulley_mesh():
+    """A cable leaving the groove tangentially at the limit angle minus a degree clears the flanges; at the
+    limit plus two degrees it cuts one."""
+    import manifold3d
+    params, hw = PartParams(), load_hardware()
+    servo, r_cab, radius = hw.cable_servo, hw.cable_diameter_mm / 2, 7.2
+    pulley = M.to_manifold(M.tessellate(pl.pulley_local(radius, servo, params, hw.finger_screw.clearance_diameter_mm)))
+    lim = rt.fleet_limit_deg(radius, params, r_cab)
+    assert 3.0 < lim < 10.0
+    rho, gz = radius + r_cab, pl.groove_z(servo, params)
+
+    def cut(angle_deg):
+        a = math.radians(angle_deg)
+        start = np.array([rho, 0.0, gz])
+        d = np.array([0.0, math.cos(a), math.sin(a)])      # tangent at (rho, 0), tilted out of the groove plane
+        end = start + 30.0 * d
+        length = 30.0
+        T = np.column_stack([[1.0, 0.0, 0.0], np.cross(d, [1.0, 0.0, 0.0]), d, start])
+        cyl = manifold3d.Manifold.cylinder(length, r_cab, r_cab, 24).transform(T.tolist())
+        assert np.allclose(end, start + length * d)
+        return (cyl ^ pulley).volume()
+
+    assert cut(lim - 1.0) < 1e-4
+    assert cut(lim + 2.0) > 1e-3
