@@ -21,6 +21,7 @@ from handcad import templates
 from handcad.control.calibration_io import pulse_for_angle
 from handcad.design import HandDesign, dumps
 from handcad.errors import HandcadError
+from handcad.fileio import json_text
 
 SCHEMA = 1
 CABLE_SERVOS = {"index": ("index",), "middle": ("middle",), "ring_pinky": ("ring", "pinky"), "thumb_flexion": ("thumb",)}
@@ -141,4 +142,4 @@ def build(design: HandDesign, parts, hardware) -> dict:
 
 
 def dumps_calibration(doc: dict) -> str:
-    return json.dumps(doc, indent=2, sort_keys=True) + "\n"
+    return json_text(doc)

@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 from handcad.errors import InputError
-from handcad.fileio import write_text_atomic
+from handcad.fileio import json_text, write_text_atomic
 from handcad.profile import FINGERS
 from handcad.units import CM
 
@@ -112,7 +112,7 @@ class HandDesign:
 
 def dumps(design: HandDesign) -> str:
     """Canonical JSON text: sorted keys, floats rounded to 1e-6 mm/deg, newline at end."""
-    return json.dumps(_rounded(design.to_dict()), indent=2, sort_keys=True) + "\n"
+    return json_text(_rounded(design.to_dict()))
 
 
 def _rounded(obj):

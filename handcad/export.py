@@ -24,7 +24,6 @@ no random names, no timings in any file.
 from __future__ import annotations
 
 import hashlib
-import json
 import os
 import re
 import shutil
@@ -37,6 +36,7 @@ import numpy as np
 from handcad import check as C
 from handcad import mesh as M
 from handcad.errors import HandcadError, InputError
+from handcad.fileio import json_text
 
 LASER_KERF_MM = 0.15          # default kerf of the PET laser cut (templates/materials.toml pet.laser_kerf_mm)
 STEP_TIMESTAMP = "1970-01-01T00:00:00"
@@ -254,7 +254,7 @@ def _files(folder: Path) -> dict:
 
 
 def manifest_text(manifest: dict) -> str:
-    return json.dumps(manifest, indent=2, sort_keys=True) + "\n"
+    return json_text(manifest)
 
 
 def _prepare_out(out_dir: Path) -> None:

@@ -1,9 +1,15 @@
 """Atomic file writes: readers see the old file or the new one, never half of either."""
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from pathlib import Path
+
+
+def json_text(data) -> str:
+    """The project's canonical JSON file text: indented, keys sorted, a newline at the end."""
+    return json.dumps(data, indent=2, sort_keys=True) + "\n"
 
 
 def write_text_atomic(path, text: str, encoding: str = "utf-8") -> None:

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from handcad.errors import HandcadError, InputError
-from handcad.fileio import write_text_atomic
+from handcad.fileio import json_text, write_text_atomic
 
 SCHEMA = 1
 SERVO_NAMES = ("index", "middle", "ring_pinky", "thumb_flexion", "thumb_abduction")
@@ -331,4 +331,4 @@ def with_endpoints(cal: Calibration, new: dict[str, tuple[float, float]], when: 
 
 def write_atomic(path, data: dict) -> None:
     """Write calibration JSON atomically: readers see the old or the new file, never half."""
-    write_text_atomic(path, json.dumps(data, indent=2) + "\n")
+    write_text_atomic(path, json_text(data))      # the generator's layout (keys sorted): diffs show only what changed
