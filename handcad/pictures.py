@@ -56,19 +56,20 @@ def workspaces_png(design: HandDesign, path: Path, human_profile=None) -> Path:
     a, f = np.meshgrid(np.linspace(*jr.thumb_abduction, THUMB_GRID[0]), np.linspace(*jr.thumb_flexion, THUMB_GRID[1]),
                        indexing="ij")
     tips = K.thumb_points(design, a, f)[..., 3, :]
+    # the same scene in every view: computed once
+    regions = {finger: _finger_region_world(design, finger) for finger in FINGERS}
+    curves = {finger: [c for c in _curves(design, finger) if len(c)] for finger in FINGERS if finger != "pinky"}
+    straight = {finger: K.finger_points(design, finger, 0.0, 0.0) for finger in FINGERS}
+    th = K.thumb_points(design, -90.0 - design.orientation.theta_2i, 0.0)
     for col, (view, (elev, azim)) in enumerate(VIEWS.items()):
         ax = fig.add_subplot(2, 3, col + 1, projection="3d")
         ax.plot_surface(tips[..., 0], tips[..., 1], tips[..., 2], color="grey", alpha=0.25, linewidth=0)
         for finger in FINGERS:
-            region = _finger_region_world(design, finger)
-            ax.add_collection3d(Poly3DCollection([region], alpha=0.25, facecolor=FINGER_COLOURS[finger]))
-            if finger != "pinky":
-                for c in _curves(design, finger):
-                    if len(c):
-                        ax.plot(c[:, 0], c[:, 1], c[:, 2], color="red", linewidth=2.5)
-            pts = K.finger_points(design, finger, 0.0, 0.0)
+            ax.add_collection3d(Poly3DCollection([regions[finger]], alpha=0.25, facecolor=FINGER_COLOURS[finger]))
+            for c in curves.get(finger, []):
+                ax.plot(c[:, 0], c[:, 1], c[:, 2], color="red", linewidth=2.5)
+            pts = straight[finger]
             ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=FINGER_COLOURS[finger], linewidth=2, marker="o", markersize=3)
-        th = K.thumb_points(design, -90.0 - design.orientation.theta_2i, 0.0)
         ax.plot(th[:, 0], th[:, 1], th[:, 2], color="black", linewidth=2, marker="o", markersize=3)
         ax.view_init(elev=elev, azim=azim)
         ax.set_title(f"{view} view", fontsize=10)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from handcad.parts.params import box, cut, cylinder, fuse
+from handcad.parts.params import box, cut, cylinder, fuse, transform
 
 
 def centre_x(s) -> float:
@@ -42,25 +42,24 @@ def envelope_bounds(s) -> np.ndarray:
                      [max(s.body_length_mm - s.shaft_offset_mm, xc + s.flange_span_mm / 2, r), r, s.horn_top]])
 
 
-def keepout_bounds(s, params) -> np.ndarray:
-    """Envelope and mount plate together (servo frame), for the layout."""
-    e = envelope_bounds(s)
+def plate_bounds(s, params) -> np.ndarray:
+    """(2, 3) min/max corners of the mount plate under the flange, servo frame."""
     m = params.mount_plate_margin
     xc = centre_x(s)
     f0, _ = flange_z(s)
-    plate = np.array([[xc - s.flange_span_mm / 2 - m, -s.body_width_mm / 2 - m, f0 - params.mount_plate_thickness],
-                      [xc + s.flange_span_mm / 2 + m, s.body_width_mm / 2 + m, f0]])
+    return np.array([[xc - s.flange_span_mm / 2 - m, -s.body_width_mm / 2 - m, f0 - params.mount_plate_thickness],
+                     [xc + s.flange_span_mm / 2 + m, s.body_width_mm / 2 + m, f0]])
+
+
+def keepout_bounds(s, params) -> np.ndarray:
+    """Envelope and mount plate together (servo frame), for the layout."""
+    e, plate = envelope_bounds(s), plate_bounds(s, params)
     return np.array([np.minimum(e[0], plate[0]), np.maximum(e[1], plate[1])])
 
 
-def mount_plate_local(s, params, tap_d):
+def mount_plate_local(s, params):
     """Plate under the flange (servo frame): the case drops through its cut-out, the tabs screw to it."""
-    xc = centre_x(s)
-    f0, _ = flange_z(s)
-    m = params.mount_plate_margin
-    plate = box(xc - s.flange_span_mm / 2 - m, xc + s.flange_span_mm / 2 + m, -s.body_width_mm / 2 - m,
-                s.body_width_mm / 2 + m, f0 - params.mount_plate_thickness, f0)
-    return plate
+    return box(*plate_bounds(s, params).T.ravel())
 
 
 def mount_tools_local(s, params, tap_d):
@@ -78,8 +77,7 @@ def mount_tools_local(s, params, tap_d):
 
 def mount_shape(s, params, T, y_wall: float, tap_d: float):
     """World mount: the plate under the flange, extended along y to the wall plane y = y_wall (touching it)."""
-    from handcad.parts.params import transform
-    plate = transform(mount_plate_local(s, params, tap_d), T)
+    plate = transform(mount_plate_local(s, params), T)
     bb = plate.BoundingBox()
     if y_wall > bb.ymax:
         ext = box(bb.xmin, bb.xmax, bb.ymin, y_wall, bb.zmin, bb.zmax)
