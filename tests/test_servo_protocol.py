@@ -137,3 +137,43 @@ def test_beetroot_ascii_driver():
     assert t.data.endswith(b"G3\r\n")
     with pytest.raises(ServoError):
         d.set_target(1, 2100.0)
+
+
+def test_range_narrower_than_one_step_is_refused_before_anything_is_sent():
+    class Sink:
+        port = "sink"
+        data = b""
+
+        def write(self, data, what):
+            self.data += data
+
+        def close(self):
+            pass
+
+    t = Sink()
+    d = BeetrootDriver(t)
+    with pytest.raises(ServoError, match="narrower than one step"):
+        d.configure(1, 1000.05, 1000.2, speed=10, accel=5)     # no quarter-microsecond inside
+    assert t.data == b"" and d.limits(1) is None
+    with pytest.raises(ServoError, match="before its range"):
+        d.set_target(1, 1000.1)
+
+
+def test_serial_open_failures_are_classified_for_servo_and_emg_ports():
+    import errno
+
+    from handcad.control.emg.sources import _serial_open_error
+    from handcad.control.transport import _open_error, open_failure
+
+    class SerialException(OSError):
+        pass
+
+    cases = [(SerialException(errno.ENOENT, "could not open port /dev/x: [Errno 2] No such file"), "missing", "not found"),
+             (SerialException(errno.EBUSY, "could not exclusively lock port /dev/x"), "busy", "is busy"),
+             (SerialException(errno.EACCES, "could not open port /dev/x: [Errno 13] Permission denied"), "permission",
+              "no permission"),
+             (OSError("could not open port /dev/x: [Errno 16] Device or resource busy"), "busy", "is busy"),
+             (OSError("something else"), None, "cannot open")]
+    for err, why, words in cases:
+        assert open_failure(err) == why, err
+        assert words in str(_open_error("/dev/x", err)) and words in str(_serial_open_error("/dev/x", err))

@@ -37,6 +37,8 @@ class ChannelLimits:
     hi_us: float
     speed: int
     accel: int
+    lo_units: int          # the range in controller steps, rounded inward (set by ServoDriver.configure)
+    hi_units: int
 
 
 class ServoDriver(abc.ABC):
@@ -59,9 +61,26 @@ class ServoDriver(abc.ABC):
         if not (math.isfinite(lo_us) and math.isfinite(hi_us) and 0 < lo_us <= hi_us):
             raise ServoError(f"channel {channel}: bad pulse range [{lo_us}, {hi_us}] µs")
         self._limits.pop(channel, None)          # not usable until both limits are sent
+        lo_u, hi_u = self._inward_units(channel, float(lo_us), float(hi_us))
         self._send_speed(channel, int(speed))
         self._send_accel(channel, int(accel))
-        self._limits[channel] = ChannelLimits(float(lo_us), float(hi_us), int(speed), int(accel))
+        self._limits[channel] = ChannelLimits(float(lo_us), float(hi_us), int(speed), int(accel), lo_u, hi_u)
+
+    def _inward_units(self, channel: int, lo_us: float, hi_us: float) -> tuple[int, int]:
+        """[lo_us, hi_us] in controller steps, rounded inward exactly (whatever the float error of the division)."""
+        r = self.resolution_us
+        lo_u, hi_u = math.ceil(lo_us / r), math.floor(hi_us / r)
+        while lo_u * r < lo_us:
+            lo_u += 1
+        while (lo_u - 1) * r >= lo_us:
+            lo_u -= 1
+        while hi_u * r > hi_us:
+            hi_u -= 1
+        while (hi_u + 1) * r <= hi_us:
+            hi_u += 1
+        if lo_u > hi_u:
+            raise ServoError(f"channel {channel}: range [{lo_us}, {hi_us}] µs narrower than one step")
+        return lo_u, hi_u
 
     def limits(self, channel: int) -> ChannelLimits | None:
         return self._limits.get(channel)
@@ -77,19 +96,7 @@ class ServoDriver(abc.ABC):
         if pulse_us < lim.lo_us - eps or pulse_us > lim.hi_us + eps:
             raise ServoError(f"channel {channel}: target {pulse_us:.2f} µs outside the calibrated range "
                              f"[{lim.lo_us:.2f}, {lim.hi_us:.2f}] µs; not sent")
-        r = self.resolution_us
-        lo_u, hi_u = math.ceil(lim.lo_us / r), math.floor(lim.hi_us / r)
-        while lo_u * r < lim.lo_us:          # exact inward rounding, whatever the float error in the division
-            lo_u += 1
-        while (lo_u - 1) * r >= lim.lo_us:
-            lo_u -= 1
-        while hi_u * r > lim.hi_us:
-            hi_u -= 1
-        while (hi_u + 1) * r <= lim.hi_us:
-            hi_u += 1
-        if lo_u > hi_u:
-            raise ServoError(f"channel {channel}: range [{lim.lo_us}, {lim.hi_us}] µs narrower than one step")
-        return min(max(round(pulse_us / r), lo_u), hi_u)
+        return min(max(round(pulse_us / self.resolution_us), lim.lo_units), lim.hi_units)
 
     def set_target(self, channel: int, pulse_us: float) -> int:
         """Send a guarded target; returns the value put on the wire."""
