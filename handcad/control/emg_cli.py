@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import sys
 
+from handcad.control.cli_common import err, load_calibration_warned, sigterm_as_interrupt
+
 DEFAULT_WINDOW = 10      # samples: 0.2 s at the Myo's 50 Hz
 DEFAULT_STEP = 2         # samples: a decision every 40 ms
 
@@ -81,8 +83,7 @@ def register(subparsers) -> None:
     u.set_defaults(func=cmd_run)
 
 
-def _err(msg: str) -> None:
-    print(f"handcad: {msg}", file=sys.stderr)
+_err = err
 
 
 def _key(path):
@@ -157,10 +158,6 @@ def cmd_train(args) -> int:
 
 
 def cmd_run(args, emulator=None, out=None) -> int:
-    import signal
-    import threading
-
-    from handcad.control.calibration_io import load_calibration
     from handcad.control.emg.live import (DEFAULT_CONFIRM, DEFAULT_HOLD_S, ControllerSink, IntentGate,
                                           check_presets, run_live)
     from handcad.control.emg.model import load_model
@@ -169,9 +166,7 @@ def cmd_run(args, emulator=None, out=None) -> int:
 
     o = out or sys.stdout
     model = load_model(args.model, key=_key(args.key_file))
-    cal = load_calibration(args.calibration)
-    for w in cal.warnings:
-        _err(f"warning: {w}")
+    cal = load_calibration_warned(args.calibration)
     check_presets(model.classes, cal.presets)
     gate = IntentGate(model.classes, threshold=args.threshold,
                       hold_s=DEFAULT_HOLD_S if args.hold is None else args.hold,
@@ -179,11 +174,7 @@ def cmd_run(args, emulator=None, out=None) -> int:
     if args.max_seconds is not None and not args.max_seconds > 0:
         raise InputError("--max-seconds", args.max_seconds, "> 0")
     src = _open(args)
-    emu = emulator
-    if args.simulate and emu is None:
-        from handcad.control.emulator import MaestroEmulator
-        emu = MaestroEmulator(cal.channels)
-    driver = open_driver(cal, args.port, simulate=args.simulate, emulator=emu)
+    driver = open_driver(cal, args.port, simulate=args.simulate, emulator=emulator)   # it makes the emulator
     # replaying as fast as possible: do not wait out the thumb lead between servo groups
     fast = args.simulate and args.speed == 0
     sink = ControllerSink(cal, driver, sleep=(lambda s: None) if fast else None,
@@ -195,17 +186,10 @@ def cmd_run(args, emulator=None, out=None) -> int:
             print(f"t={cmd.t:8.3f} s  {cmd.preset:<15s} p={cmd.p:.2f}  latency {cmd.latency_s * 1e3:.2f} ms",
                   file=o, flush=True)
 
-    old = {}
-    if threading.current_thread() is threading.main_thread():
-        def _term(signum, frame):
-            raise KeyboardInterrupt
-        for sig in (getattr(signal, "SIGTERM", None), getattr(signal, "SIGHUP", None)):
-            if sig is not None:
-                old[sig] = signal.signal(sig, _term)
     print(f"emg run: {model.classes} from {src.name}, gate {gate.threshold:.2f}, hold {gate.hold_s:g} s, "
           f"confirm {gate.confirm}; hand on {'the emulator' if args.simulate else args.port}", file=o, flush=True)
     try:
-        with sink:
+        with sigterm_as_interrupt(), sink:
             sink.start()
             stats = run_live(model, src, sink, gate, max_samples=max_samples, on_command=show)
     except KeyboardInterrupt as exc:
@@ -213,8 +197,6 @@ def cmd_run(args, emulator=None, out=None) -> int:
         return 130
     finally:
         src.close()
-        for sig, h in old.items():
-            signal.signal(sig, h)
     import numpy as np
 
     lat = stats.latencies_ms()

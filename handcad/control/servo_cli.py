@@ -7,8 +7,9 @@ hand to its safe pose and exit 130.
 """
 from __future__ import annotations
 
-import contextlib
 import sys
+
+from handcad.control.cli_common import err, load_calibration_warned, sigterm_as_interrupt
 
 DEFAULT_TIMEOUT_S = 0.25
 
@@ -59,41 +60,12 @@ def register(subparsers) -> None:
 
 
 # -- plumbing ------------------------------------------------------------------
-def _err(msg: str) -> None:
-    print(f"handcad: {msg}", file=sys.stderr)
-
-
-@contextlib.contextmanager
-def _sigterm_as_interrupt():
-    """SIGTERM (and SIGHUP) behave like Ctrl-C while the hand is driven, so the safe pose is sent."""
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def handler(signum, frame):
-        raise KeyboardInterrupt
-
-    old = {}
-    for sig in (getattr(signal, "SIGTERM", None), getattr(signal, "SIGHUP", None)):
-        if sig is not None:
-            old[sig] = signal.signal(sig, handler)
-    try:
-        yield
-    finally:
-        for sig, h in old.items():
-            signal.signal(sig, h)
+_err = err
+_sigterm_as_interrupt = sigterm_as_interrupt
 
 
 def _load(args):
-    from handcad.control.calibration_io import load_calibration
-
-    cal = load_calibration(args.calibration)
-    for w in cal.warnings:
-        _err(f"warning: {w}")
-    return cal
+    return load_calibration_warned(args.calibration)
 
 
 def _session(args, cal, fn, emulator=None):

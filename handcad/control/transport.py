@@ -20,18 +20,38 @@ class Transport(Protocol):
     def close(self) -> None: ...
 
 
-def _open_error(port: str, err: Exception) -> ServoError:
+def open_failure(err: Exception) -> str | None:
+    """Why a serial port did not open: "missing", "busy", "permission", or None (something else). From the
+    error number when pyserial gives one, else from its message."""
     code = getattr(err, "errno", None)
     text = str(err)
-    if code == errno.ENOENT or "No such file" in text:
+    low = text.lower()
+    if code == errno.ENOENT or "no such file" in low or ("could not open port" in low and "2]" in text):
+        return "missing"
+    if code in (errno.EBUSY, errno.EAGAIN, errno.EWOULDBLOCK) or "exclusively lock" in low or "busy" in low \
+            or "errno 16" in low:
+        return "busy"
+    if code in (errno.EACCES, errno.EPERM) or "ermission" in text or "errno 13" in low:
+        return "permission"
+    return None
+
+
+def first_line(err: Exception) -> str:
+    text = str(err)
+    return text.splitlines()[0] if text else type(err).__name__
+
+
+def _open_error(port: str, err: Exception) -> ServoError:
+    why = open_failure(err)
+    if why == "missing":
         return ServoError(f"serial port {port} not found: is the controller plugged in? "
                           "('handcad servo ports' lists the ports)")
-    if code in (errno.EBUSY, errno.EAGAIN, errno.EWOULDBLOCK) or "exclusively lock" in text or "busy" in text.lower():
+    if why == "busy":
         return ServoError(f"serial port {port} is busy: another program (Maestro Control Center, "
                           "a second handcad) has it open")
-    if code in (errno.EACCES, errno.EPERM) or "ermission" in text:
+    if why == "permission":
         return ServoError(f"no permission to open serial port {port}: add yourself to the 'dialout' group")
-    return ServoError(f"cannot open serial port {port}: {text.splitlines()[0] if text else type(err).__name__}")
+    return ServoError(f"cannot open serial port {port}: {first_line(err)}")
 
 
 class SerialTransport:

@@ -24,6 +24,7 @@ from typing import Callable, Iterator, Protocol
 
 import numpy as np
 
+from handcad.control.transport import first_line, open_failure
 from handcad.errors import HandcadError, InputError
 
 
@@ -80,15 +81,14 @@ class FileSource:
 
 
 def _serial_open_error(port: str, err: Exception) -> SourceError:
-    text = str(err)
-    low = text.lower()
-    if "no such file" in low or "could not open port" in low and "2]" in text:
+    why = open_failure(err)
+    if why == "missing":
         return SourceError(f"EMG serial port {port} not found: is the board plugged in?")
-    if "busy" in low or "exclusively lock" in low or "errno 16" in low:
+    if why == "busy":
         return SourceError(f"EMG serial port {port} is busy: another program has it open")
-    if "ermission" in text or "errno 13" in low:
+    if why == "permission":
         return SourceError(f"no permission to open EMG serial port {port}: add yourself to the 'dialout' group")
-    return SourceError(f"cannot open EMG serial port {port}: {text.splitlines()[0] if text else type(err).__name__}")
+    return SourceError(f"cannot open EMG serial port {port}: {first_line(err)}")
 
 
 class SerialSource:
