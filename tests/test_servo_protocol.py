@@ -113,20 +113,22 @@ def test_guard_refuses_unconfigured_and_out_of_range():
     assert all(605.6 <= (c[2] | c[3] << 7) / 4 <= 2220.0 for c in targets)
 
 
+class _Sink:
+    """A transport that keeps what is written."""
+    port = "sink"
+
+    def __init__(self):
+        self.data = b""
+
+    def write(self, data, what):
+        self.data += data
+
+    def close(self):
+        pass
+
+
 def test_beetroot_ascii_driver():
-    class Sink:
-        port = "sink"
-
-        def __init__(self):
-            self.data = b""
-
-        def write(self, data, what):
-            self.data += data
-
-        def close(self):
-            pass
-
-    t = Sink()
+    t = _Sink()
     d = BeetrootDriver(t)
     d.configure(1, 1000.0, 2000.0, speed=120, accel=5)
     d.set_target(1, 1750.0)
@@ -140,17 +142,7 @@ def test_beetroot_ascii_driver():
 
 
 def test_range_narrower_than_one_step_is_refused_before_anything_is_sent():
-    class Sink:
-        port = "sink"
-        data = b""
-
-        def write(self, data, what):
-            self.data += data
-
-        def close(self):
-            pass
-
-    t = Sink()
+    t = _Sink()
     d = BeetrootDriver(t)
     with pytest.raises(ServoError, match="narrower than one step"):
         d.configure(1, 1000.05, 1000.2, speed=10, accel=5)     # no quarter-microsecond inside
