@@ -112,7 +112,7 @@ def build(parts, stats: dict[str, dict], hardware, tendons_mm: dict[str, float],
     for p in parts:
         for key, n in p.meta.get("fasteners", {}).items():
             screws[key] = screws.get(key, 0) + n * p.quantity
-    bag = templates.load("prices")["servo_bag"]
+    bag = prices["servo_bag"]
     for key, n in sorted(screws.items()):
         if key in prices["screw"]:
             pr = prices["screw"][key]

@@ -64,6 +64,7 @@ from handcad import templates
 from handcad.errors import HandcadError, InputError
 from handcad.mesh import matrix3x4
 from handcad.parts import DEFORMABLE_FAMILIES     # drawn straight, they bend with the joints
+from handcad.profile import FINGERS
 
 # --- named limits -----------------------------------------------------------------
 
@@ -79,10 +80,10 @@ GAP_SEARCH_MM = 5.0              # min_gap search length (figures above it read 
 FINGER_THICKNESS_MM = 8.0        # real finger thickness (grasp size)
 THUMB_THICKNESS_MM = 10.0        # real thumb thickness (grasp size)
 PAPER_GRASP_MM = {"unassisted": 107.0, "assisted": 128.0, "theory": 126.0}
+PAPER_GRASP_TEXT = (f"paper {PAPER_GRASP_MM['unassisted']:.0f} unassisted / {PAPER_GRASP_MM['assisted']:.0f} "
+                    f"assisted / {PAPER_GRASP_MM['theory']:.0f} theory")
 CABLE_CLEARANCE_MIN_MM = 0.3     # a cable channel is at least cable diameter + this
 PRINTABLE = ("pla", "tpu")
-MATERIALS = ("pla", "tpu", "pet", "bought")
-FINGERS = ("index", "middle", "ring", "pinky")
 PINCH_FINGERS = ("index", "middle")
 
 
@@ -862,7 +863,7 @@ def grasp_size(model: Model, limits: Limits, assembly, posed: _Posed) -> Report:
     d_kin = kin.get("d_max_obj_mm")
     note = ("kinematic d_max,obj " + (f"{d_kin:.1f} mm" if d_kin is not None else kin.get("error", "n/a"))
             + (f" (minus thickness {d_kin - 0.5 * (FINGER_THICKNESS_MM + THUMB_THICKNESS_MM):.1f})" if d_kin else "")
-            + "; paper 107 unassisted / 128 assisted / 126 theory")
+            + "; " + PAPER_GRASP_TEXT)
     rep.add("grasp_size", tuple(f"{f}_link2" for f in figures) + ("thumb_link2",),
             bool(math.isfinite(d_geom) and d_geom > 0), d_geom, "> 0", "mm", note)
     rep.info["grasp"] = {"geometry_mm": d_geom, "by_finger": figures, "kinematic_d_max_obj_mm": d_kin,

@@ -47,12 +47,13 @@ def cmd_check(args, assembly=None) -> int:
 
 
 def _print_info(rep) -> None:
+    from handcad.check import PAPER_GRASP_TEXT
     g = rep.info.get("grasp")
     if g:
         kin = g.get("kinematic_d_max_obj_mm")
         kin_s = f"{kin:.1f} mm" if kin is not None else "n/a"
         print(f"grasp size from geometry {g['geometry_mm']:.1f} mm; kinematic d_max,obj {kin_s}; "
-              "paper 107 unassisted / 128 assisted / 126 theory (mm)")
+              f"{PAPER_GRASP_TEXT} (mm)")
     s = rep.info.get("slicer")
     if s:
         for mat, t in sorted(s.items()):

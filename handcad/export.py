@@ -37,6 +37,7 @@ from handcad import check as C
 from handcad import mesh as M
 from handcad.errors import HandcadError, InputError
 from handcad.fileio import json_text
+from handcad.parts import MATERIALS
 
 LASER_KERF_MM = 0.15          # default kerf of the PET laser cut (templates/materials.toml pet.laser_kerf_mm)
 STEP_TIMESTAMP = "1970-01-01T00:00:00"
@@ -235,8 +236,8 @@ def _validate(parts) -> None:
         if p.name in names:
             raise InputError("part.name", p.name, "two parts have this name")
         names.add(p.name)
-        if p.material not in C.MATERIALS:
-            raise InputError(f"{p.name}.material", p.material, f"one of {', '.join(C.MATERIALS)}")
+        if p.material not in MATERIALS:
+            raise InputError(f"{p.name}.material", p.material, f"one of {', '.join(MATERIALS)}")
         if isinstance(p.quantity, bool) or not isinstance(p.quantity, (int, np.integer)) or p.quantity < 1:
             raise InputError(f"{p.name}.quantity", p.quantity, "a whole number >= 1")
         if p.material == "pet" and not getattr(p, "outline", None):

@@ -13,11 +13,11 @@ import numpy as np
 
 from handcad import workspace
 from handcad.design import Arc, HandDesign, Orientation, Thumb
+from handcad.profile import ARC_FINGERS
 
 PARAMS = ("rx", "ry", "rz", "dx", "dy", "dz", "theta_min", "theta_max",
           "theta_2i", "theta_2m", "theta_2r", "theta_2t", "theta_4t", "l_1t", "l_2t", "l_3t")
 IDX = {p: i for i, p in enumerate(PARAMS)}
-ARC_FINGERS = ("index", "middle", "ring")
 L_INT_WEIGHTS = np.array([1.0, 1.0, 0.75])    # Eq. 3: index, middle, ring
 PAPER_CONSTRAINTS = ("base_spacing", "tip_spacing", "palm_height", "ring_x_negative")
 CONSTRAINTS = PAPER_CONSTRAINTS + ("finger_clearance",)
