@@ -5,6 +5,12 @@ from handcad.design.profile import load_profile
 from handcad.optimize.run import optimize
 
 
+def pytest_collection_modifyitems(config, items):
+    """Tests marked ``long`` run first: under ``-n auto`` (make test) the other workers share the rest meanwhile,
+    instead of one worker finishing alone on a three-minute test."""
+    items.sort(key=lambda item: item.get_closest_marker("long") is None)
+
+
 @pytest.fixture(scope="session")
 def adult_design():
     """The adult profile optimized with seed 0 at the paper's budgets."""

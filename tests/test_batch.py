@@ -54,6 +54,7 @@ def _summary(folder):
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_three_rows_one_invalid(tmp_path):
     """Two rows the current geometry builds (the adult profile's size) and one outside the range."""
     hands = _csv(tmp_path / "hands.csv", "name,hand_length_mm,hand_breadth_mm,seed\n"

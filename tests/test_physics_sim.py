@@ -70,3 +70,24 @@ def test_servo_and_pulley_change_the_simulated_grip(paper_set):
 def _mujoco_log_in_tmp(tmp_path, monkeypatch):
     """MuJoCo writes its warnings to MUJOCO_LOG.TXT in the working folder: keep that in a temporary folder."""
     monkeypatch.chdir(tmp_path)
+
+
+def test_a_diverging_simulation_is_caught_and_writes_no_log(tmp_path, monkeypatch):
+    """MuJoCo resets a state gone to NaN/Inf and carries on from the start, which a trial would read as a result,
+    and appends its warning to MUJOCO_LOG.TXT in the user's folder: step raises Diverged, Warnings counts it."""
+    import mujoco
+
+    from handcad.physics import trials as T
+    monkeypatch.chdir(tmp_path)
+    m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><body><freejoint/><geom size="0.01"/></body>'
+                                       '</worldbody></mujoco>')
+    d = mujoco.MjData(m)
+    T.step(m, d)                                       # a sound state steps
+    before = mujoco.get_mju_user_warning()
+    with T.Warnings() as w:
+        d.qvel[:] = 1e200
+        with pytest.raises(T.Diverged, match="diverged"):
+            T.step(m, d)
+    assert mujoco.get_mju_user_warning() is before
+    assert list(w.counts.values()) == [1] and "QVEL" in next(iter(w.counts))
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()

@@ -67,6 +67,7 @@ def _venv(clone: Path) -> Path:
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_readme_examples_run_on_a_fresh_clone(tmp_path):
     if shutil.which("git") is None or not (ROOT / ".git").exists():
         pytest.skip("not a git checkout")

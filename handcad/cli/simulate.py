@@ -53,5 +53,8 @@ def report_lines(res) -> list[str]:
         out.append(f"largest cylinder {k:10s} {lc[k].get('largest_mm')} mm (paper {lc['paper_mm'][k]:g} mm)")
     out.append(f"smallest object held {res['smallest_object']['smallest_mm']} mm")
     for h in res["holding"]:
-        out.append(f"holding {h['object']:16s} {h.get('held_mass_g')} g (paper {h['paper_weight_g']:g} g)")
+        out.append(f"holding {h['object']:16s} {h.get('held_mass_g')} g (paper {h['paper_weight_g']:g} g)"
+                   + (" (the simulation diverged)" if h.get("diverged") else ""))
+    for msg, n in res.get("mujoco_warnings", {}).items():
+        out.append(f"MuJoCo warned {n}x: {msg}")
     return out

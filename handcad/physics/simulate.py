@@ -53,8 +53,11 @@ def trial(scenes, sm, obj, size, mass_g, assisted, proto) -> dict:
     c, R, n = placement(sm.hand, obj, size)
     sc.set_object(_dims(obj, size), mass_g)
     sc.set_pose(c, R)
-    T.close(sc, T.Driver(sc, obj["grasp"], obj["digits"]), assisted, proto)
-    ok, moved = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"]), _gravity(n, proto, sm.side), proto)
+    try:
+        T.close(sc, T.Driver(sc, obj["grasp"], obj["digits"]), assisted, proto)
+        ok, moved = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"]), _gravity(n, proto, sm.side), proto)
+    except T.Diverged:
+        return {"held": False, "diverged": True}         # not held: MuJoCo's reset would read as anything
     return {"held": bool(ok), "moved_mm": float(min(moved, 1e4))}
 
 
@@ -69,10 +72,14 @@ def flexion_order(sm, scenes, proto) -> dict:
     mujoco.mj_resetData(m, d)
     sc.set_pose([0.0, -400.0, 0.0], np.eye(3))
     drv.start(d)
-    first = {}
+    first, diverged = {}, False
     while d.time < float(proto["close_s"]):
         drv.apply(d, d.time)
-        mujoco.mj_step(m, d)
+        try:
+            T.step(m, d)
+        except T.Diverged:
+            diverged = True
+            break
         for name, (digit, joint, (lo, hi)) in sm.joints.items():
             if joint in ("base", "distal"):
                 q = d.qpos[m.joint(name).qposadr[0]]
@@ -84,6 +91,8 @@ def flexion_order(sm, scenes, proto) -> dict:
         tp, td = first.get((f"{f}_base", 0.5)), first.get((f"{f}_distal", 0.1))
         out[f] = {"proximal_half_s": tp, "distal_tenth_s": td,
                   "proximal_first": tp is not None and (td is None or tp < td)}
+        if diverged:
+            out[f]["diverged"] = True
     return out
 
 
@@ -112,14 +121,20 @@ def max_mass(sm, scenes, obj, proto) -> dict:
     sc.set_object(_dims(obj, size), proto["test_mass_g"])
     sc.set_pose(c, R)
     drv = T.Driver(sc, obj["grasp"], obj["digits"])
-    T.close(sc, drv, True, proto)
+    try:
+        T.close(sc, drv, True, proto)
+    except T.Diverged:
+        return {"object": obj["name"], "held_mass_g": None, "diverged": True}
     closed = T.get_state(sc)
     g = _gravity(n, proto, sm.side)
 
     def held(mass):
         T.set_state(sc, closed)
         sc.set_object(_dims(obj, size), mass)
-        return T.hold(sc, drv, g, proto)[0]
+        try:
+            return T.hold(sc, drv, g, proto)[0]
+        except T.Diverged:
+            return False
     lo, hi = (float(v) for v in proto["mass_range_g"])
     if not held(lo):
         return {"object": obj["name"], "held_mass_g": None, "below_g": lo}
@@ -135,17 +150,20 @@ def run(folder: Path, side: str = "right", quick: bool = False, objects=None, ha
     """The whole protocol on one folder; the results (not yet written)."""
     proto = protocol(quick)
     sm = PM.build(folder, side, hand)
-    scenes = {s: Scene(sm, s) for s in ("cylinder", "box")}
-    objs = [o for o in table_iv() if objects is None or o["name"] in objects]
-    exc = PM.excursions(sm, scenes["cylinder"].m)
-    return {"side": side, "quick": quick, "protocol": proto, "excursion": exc,
-            "flexion_order": flexion_order(sm, scenes, proto),
-            "largest_cylinder": {"unassisted": largest_cylinder(sm, scenes, False, proto),
-                                 "assisted": largest_cylinder(sm, scenes, True, proto),
-                                 "paper_mm": {"unassisted": 107.0, "assisted": 128.0}},
-            "smallest_object": smallest_object(sm, scenes, proto),
-            "holding": [dict(max_mass(sm, scenes, o, proto), paper_weight_g=o["paper_weight_g"]) for o in objs],
-            "model": {"bodies": int(scenes["cylinder"].m.nbody), "actuators": sorted(sm.actuators)}}, sm
+    with T.Warnings() as warned:                 # MuJoCo's own warnings: counted here, not MUJOCO_LOG.TXT in the cwd
+        scenes = {s: Scene(sm, s) for s in ("cylinder", "box")}
+        objs = [o for o in table_iv() if objects is None or o["name"] in objects]
+        exc = PM.excursions(sm, scenes["cylinder"].m)
+        res = {"side": side, "quick": quick, "protocol": proto, "excursion": exc,
+               "flexion_order": flexion_order(sm, scenes, proto),
+               "largest_cylinder": {"unassisted": largest_cylinder(sm, scenes, False, proto),
+                                    "assisted": largest_cylinder(sm, scenes, True, proto),
+                                    "paper_mm": {"unassisted": 107.0, "assisted": 128.0}},
+               "smallest_object": smallest_object(sm, scenes, proto),
+               "holding": [dict(max_mass(sm, scenes, o, proto), paper_weight_g=o["paper_weight_g"]) for o in objs],
+               "model": {"bodies": int(scenes["cylinder"].m.nbody), "actuators": sorted(sm.actuators)}}
+    res["mujoco_warnings"] = dict(sorted(warned.counts.items()))
+    return res, sm
 
 
 def write_results(folder: Path, results: dict, sm) -> None:

@@ -15,6 +15,44 @@ import numpy as np
 from handcad.core import templates
 from handcad.physics.mjcf import MM
 
+class Diverged(RuntimeError):
+    """MuJoCo found NaN, Inf or huge values and reset the state: the trial's result means nothing."""
+
+
+def step(m, d) -> None:
+    """One ``mj_step``; :class:`Diverged` if MuJoCo had to reset the state (NaN, Inf or huge values: it then
+    carries on from the initial state, which a trial would read as a result). A reset puts the clock back to
+    one time step, so the clock not advancing is the sign (one float read: the step loop is the hot path)."""
+    import mujoco
+    t = d.time
+    mujoco.mj_step(m, d)
+    if d.time <= t:
+        raise Diverged(f"the simulation diverged at t = {t:.3f} s (MuJoCo reset its state)")
+
+
+class Warnings:
+    """MuJoCo's warnings collected instead of printed and appended to MUJOCO_LOG.TXT in the working folder:
+    ``with Warnings() as w: ...``; ``w.counts`` is {message without its time: count}."""
+
+    def __init__(self):
+        self.counts: dict[str, int] = {}
+
+    def _note(self, msg: str) -> None:
+        key = msg.split(" Time = ")[0].strip()
+        self.counts[key] = self.counts.get(key, 0) + 1
+
+    def __enter__(self):
+        import mujoco
+        self._prev = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(self._note)
+        return self
+
+    def __exit__(self, *exc):
+        import mujoco
+        mujoco.set_mju_user_warning(self._prev)
+        return False
+
+
 SERVO_DIGITS = {"index": ("index",), "middle": ("middle",), "ring_pinky": ("ring", "pinky"),
                 "thumb_flexion": ("thumb",)}
 
@@ -65,12 +103,11 @@ class Driver:
 
 def run_until(scene, driver, t_end: float, pin=None) -> None:
     """Step to t_end; ``pin``: the object's (qpos, ) held still there (assisted)."""
-    import mujoco
     m, d = scene.m, scene.d
     q, v = scene.qadr, scene.vadr
     while d.time < t_end:
         driver.apply(d, d.time)
-        mujoco.mj_step(m, d)
+        step(m, d)
         if pin is not None:
             d.qpos[q:q + 7] = pin
             d.qvel[v:v + 6] = 0.0
@@ -100,10 +137,9 @@ def hold(scene, driver, gravity_dir, proto: dict) -> tuple[bool, float]:
     p0 = scene.object_pos()
     worst, tol = 0.0, float(proto["tolerance_mm"]) * MM
     t1 = d.time + float(proto["hold_s"])
-    import mujoco
     while d.time < t1:
         driver.apply(d, d.time)
-        mujoco.mj_step(m, d)
+        step(m, d)
         worst = max(worst, float(np.linalg.norm(scene.object_pos() - p0)))
         if worst > tol:
             break
