@@ -27,17 +27,20 @@ class CEMResult:
     history: np.ndarray   # J of the evaluated mean W at each iteration, (N,)
 
 
-def cem(objective, dim: int, rng: np.random.Generator, settings: CEMSettings = CEMSettings()) -> CEMResult:
-    """W_0 ~ U[0,1]^d; each iteration: k samples ~ N(W, Sigma) clipped into [0,1],
+def cem(objective, dim: int, rng: np.random.Generator, settings: CEMSettings = CEMSettings(),
+        lower=None) -> CEMResult:
+    """W_0 ~ U[0,1]^d; each iteration: k samples ~ N(W, Sigma) clipped into [0,1] (into [lower, 1] when a lower
+    bound per dimension is given: W_0 and every sample are clipped up to it, the random draws unchanged),
     W = mean of the k_e best, Sigma = eps/(eps+k_e) I + sum_j (W_j - W)^T (W_j - W)
     (a sum, as printed), then W is evaluated and the best W so far kept."""
     s = settings
-    W = rng.uniform(0.0, 1.0, dim)
+    lo = np.zeros(dim) if lower is None else np.asarray(lower, dtype=float)
+    W = np.maximum(rng.uniform(0.0, 1.0, dim), lo)
     sigma = s.sigma0_scale * np.eye(dim)
     w_best, j_best = W.copy(), float(objective(W[None, :])[0])
     history = np.empty(s.n_iter)
     for i in range(s.n_iter):
-        pop = np.clip(rng.multivariate_normal(W, sigma, size=s.k, method="cholesky"), 0.0, 1.0)
+        pop = np.clip(rng.multivariate_normal(W, sigma, size=s.k, method="cholesky"), lo, 1.0)
         J = objective(pop)
         elite = pop[np.argsort(-J, kind="stable")[: s.k_e]]
         W = elite.mean(axis=0)

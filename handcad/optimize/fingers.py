@@ -8,11 +8,14 @@ of such regions over slices of the DIP angle.
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
 import shapely
 
+from handcad.core.errors import InputError
+from handcad.design.linkmin import DEFAULT, LINK_MARGIN_MM, LinkSection, shortest_links
 from handcad.optimize.cem import CEMSettings, cem
 
 EDGE_SAMPLES = 48        # points along each edge of a joint box's boundary
@@ -74,8 +77,20 @@ def finger_objective(human_finger, human_ranges, ranges) -> FingerObjective:
                            robot_proximal=ranges.finger_proximal, robot_distal=ranges.finger_distal)
 
 
-def optimize_finger(human_finger, human_ranges, ranges, rng, settings: CEMSettings = CEMSettings()):
-    """Run Algorithm 1 for one finger: returns (l1, l2, J, result)."""
+def optimize_finger(human_finger, human_ranges, ranges, rng, settings: CEMSettings = CEMSettings(),
+                    section: LinkSection = DEFAULT):
+    """Run Algorithm 1 for one finger: returns (l1, l2, J, result). The links are bounded below by the shortest
+    the printed finger can make (:func:`handcad.design.linkmin.shortest_links` plus ``LINK_MARGIN_MM``)."""
     obj = finger_objective(human_finger, human_ranges, ranges)
+    need = np.array(shortest_links(ranges.finger_proximal[1], ranges.finger_distal[1], section)) + LINK_MARGIN_MM
+    if np.any(need >= obj.total_mm):
+        raise InputError("hand_length_mm", round(obj.total_mm, 2), f"a finger of {obj.total_mm:.1f} mm cannot hold "
+                         f"links of at least {need[0]:.2f} + {need[1]:.2f} mm (the printed joints' wedges)")
+    state = copy.deepcopy(rng.bit_generator.state)
     res = cem(obj, 2, rng, settings)
+    if np.any(res.w_best * obj.total_mm < need):
+        # the search's optimum is not buildable: search again, bounded (from the same random state). Where the
+        # bound does not bind, the unbounded optimum is the bounded one: the designs stay as they were.
+        rng.bit_generator.state = state
+        res = cem(obj, 2, rng, settings, lower=need / obj.total_mm)
     return res.w_best[0] * obj.total_mm, res.w_best[1] * obj.total_mm, res.j_best, res

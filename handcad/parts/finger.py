@@ -23,6 +23,7 @@ from handcad.core.errors import InputError
 from handcad.core.frames import rot_x
 from handcad.design import kinematics
 from handcad.design.profile import FINGERS
+from handcad.design.linkmin import LinkSection, shortest_links, wedge_deg
 from handcad.parts.flexure import strip_shape, strip_volume
 from handcad.parts.geometry import box, cut, cylinder, on_bed, prism_x, transform
 from handcad.parts.part import Part
@@ -74,7 +75,7 @@ def link_geom(thickness, width, ranges_hi_deg, params, hw, thinned: bool, field:
     ch_y = -(t / 2 + params.cable_wall + ch_d / 2)
     if -ch_y + ch_d / 2 + params.cable_wall > thickness / 2:
         raise InputError(field, thickness, "too thin for the strip, the cable channel and its walls")
-    wedges = tuple(hi / 2 + params.joint_stop_margin_deg for hi in ranges_hi_deg)
+    wedges = tuple(wedge_deg(hi, link_section(params)) for hi in ranges_hi_deg)
     if max(wedges) >= 85.0:
         raise InputError("joint_ranges", ranges_hi_deg, "joint range too wide for a wedge gap (< 162 deg)")
     return LinkGeom(thickness=thickness, width=width, gap=params.joint_gap, strip_width=strip_w,
@@ -103,17 +104,23 @@ def finger_geometries(design, params, hw) -> dict[str, LinkGeom]:
     g = link_geom(params.finger_thickness, w, (jr.finger_proximal[1], jr.finger_distal[1]), params, hw,
                   thinned=True, field="params.finger_width")
     for f in FINGERS:
-        _check_lengths(design.fingers[f], g, f, params)
+        _check_lengths(design.fingers[f], jr, f, params)
     return {f: g for f in FINGERS}
 
 
-def _check_lengths(links, g: LinkGeom, finger: str, params) -> None:
-    """Each link must keep its full thickness at mid-link, past both wedges and the tip anchor."""
-    need1 = 2 * (g.gap / 2 + max(g.wedge(0), g.wedge(1)))
+def link_section(params) -> LinkSection:
+    """The figures of the printed finger that bound its link lengths (design/linkmin.py's rule)."""
+    return LinkSection(thickness=params.finger_thickness, joint_gap=params.joint_gap,
+                       stop_margin_deg=params.joint_stop_margin_deg, anchor_diameter=params.anchor_diameter,
+                       anchor_from_tip=params.anchor_from_tip)
+
+
+def _check_lengths(links, ranges, finger: str, params) -> None:
+    """Each link must keep its full thickness at mid-link, past both wedges and the tip anchor (the optimizer
+    bounds its search by the same rule, so only a hand-written design meets this refusal)."""
+    need1, need2 = shortest_links(ranges.finger_proximal[1], ranges.finger_distal[1], link_section(params))
     if links.l1 <= need1:
         raise InputError(f"fingers.{finger}.l1", links.l1, f"must exceed {need1:.2f} mm (joint wedges at mid-link)")
-    need2 = 2 * (g.gap / 2 + g.wedge(1))
-    need2 = max(need2, params.anchor_from_tip + params.anchor_diameter + g.gap)
     if links.l2 <= need2:
         raise InputError(f"fingers.{finger}.l2", links.l2, f"must exceed {need2:.2f} mm (joint wedge, tip anchor)")
 

@@ -9,21 +9,22 @@ import math
 from dataclasses import dataclass, fields, replace
 
 from handcad.core.errors import InputError
+from handcad.design.linkmin import DEFAULT as LINK
 
 
 @dataclass(frozen=True)
 class PartParams:
     """Printed-part dimensions, mm and degrees. ``PartParams()`` is the default set."""
     # links
-    finger_thickness: float = 8.0         # palmar-dorsal, the paper's figure
+    finger_thickness: float = LINK.thickness   # 8 mm palmar-dorsal, the paper's figure (design/linkmin.py)
     thumb_thickness: float = 10.0
     finger_width: float = 14.0            # along the flexion axis; reduced to fit the finger spacing
     thumb_width: float = 16.0
     finger_side_gap: float = 2.0          # least gap between neighbouring fingers (open pose)
     finger_width_min: float = 9.0
     # flexure joints
-    joint_gap: float = 3.0                # free flexure length between link ends, at the strip plane
-    joint_stop_margin_deg: float = 2.0    # wedge opens this much beyond half the joint range, each side
+    joint_gap: float = LINK.joint_gap     # 3 mm free flexure length between link ends, at the strip plane
+    joint_stop_margin_deg: float = LINK.stop_margin_deg   # 2 deg: a wedge opens this much beyond half the range
     base_joint_section_ratio: float = 0.6  # base-joint strip section / distal-joint strip section
     strip_side_clearance: float = 0.3     # strip/PET pocket, each side
     strip_mount_length: float = 10.0      # strip length clamped in the palm column
@@ -31,8 +32,8 @@ class PartParams:
     # cable
     cable_channel_clearance: float = 0.7  # channel diameter = cable + this
     cable_wall: float = 0.8               # material between strip pocket and channel
-    anchor_diameter: float = 3.0          # knot hole at the tip anchor
-    anchor_from_tip: float = 5.0          # anchor hole axis from the fingertip
+    anchor_diameter: float = LINK.anchor_diameter   # 3 mm knot hole at the tip anchor
+    anchor_from_tip: float = LINK.anchor_from_tip   # 5 mm: anchor hole axis from the fingertip
     # screws and walls
     screw_edge_wall: float = 1.0          # from a clamping hole to the shell side
     screw_floor: float = 0.8              # below a blind tap hole
