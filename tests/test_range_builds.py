@@ -2,7 +2,9 @@
 and the largest corner of the supported range and one interior point.
 
 The corners the current geometry cannot build yet are ``xfail(strict=True)``
-(now the smallest, 120 x 48 mm: palm_lower walls of 0.3 mm): when the new palm
+(now the smallest, 120 x 48 mm: its links are buildable since the optimizer's link bound, but no wrist-bay
+position gives the middle and ring cables a straight rise to their columns clear of the thumb's swept
+region, "cable holes"): when the new palm
 lands they pass, strict turns that into a failure, and the mark must be removed.
 The largest (220 x 110 mm) builds and passes today.
 """
@@ -11,7 +13,8 @@ import pytest
 from handcad.design.profile import from_measurements, supported_range
 
 (L_LO, L_HI), (R_LO, R_HI) = supported_range()["hand_length_mm"], supported_range()["breadth_ratio"]
-GEOMETRY = ("the current palm/wrist-bay geometry cannot build this corner (thin palm_lower walls); "
+GEOMETRY = ("the current wrist-bay router cannot build this corner (cable holes: the middle and ring cables' "
+            "straight rises meet the thumb's swept region); "
             "the parts geometry rewrite of issue 12 makes it build: remove this mark then")
 
 
