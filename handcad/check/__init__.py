@@ -62,6 +62,8 @@ assembly record (:mod:`.assembly`; absent: one failed ``assembly`` row; ``null``
     ``tendon_route``, ``bend_radius``, ``bend_support``, ``tendon_wrap``, ``tendon_length_abduction``,
     ``tendon_length_poses``, ``tendon_anchor``, ``tensioner_travel``; ``stiffness``,
     ``stiffness_ratio``; ``base_to_palm``, ``palm_width``, ``palm_thickness``, ``hand_length``.
+    Without a record, ``stiffness`` and ``stiffness_ratio`` still run, on each finger's strip and PET
+    from the parts' own meta (``check/stiffness.py``: ``parts_stiffness_checks``).
 slicer (``--slice``, when ``prusa-slicer`` is on PATH)
     ``slice``: grams and print time of each STL with its material's settings;
     ``slicer_support``: grams of support material with supports enabled (limit 0).

@@ -72,3 +72,36 @@ def stiffness_checks(model, assembly, limits) -> Report:
                     "base/distal", f"K base {kb:.3g}, distal {kd:.3g} N mm/rad")
     rep.info["stiffness"] = {f"{d}_{j}": k for (d, j), k in sorted(K.items())}
     return rep
+
+
+def parts_flexures(model) -> list:
+    """A set without an assembly record (the v1 fingers): each finger's two joints from its strip's own meta
+    (``finger``, ``joints_z_mm`` = [base, distal] in the finger frame, ``joint_gap_mm`` = the free length),
+    its PET sheet the ``pet_insert`` of the same finger, the frame the design's finger base. Parts without
+    that meta give none."""
+    from handcad.check.record import Flexure
+    from handcad.design import kinematics
+    pets = {g.meta.get("finger"): n for n, g in model.parts.items() if g.family == "pet_insert"}
+    out = []
+    for name, g in sorted(model.parts.items()):
+        f, zs, gap = g.meta.get("finger"), g.meta.get("joints_z_mm"), g.meta.get("joint_gap_mm")
+        if g.family != "flexure" or f is None or not zs or len(zs) != 2 or not gap or model.design is None:
+            continue
+        frame = kinematics.finger_base2world(model.design, f)
+        for joint, z in zip(("base", "distal"), zs):
+            out.append(Flexure(f, joint, float(z), float(gap), name, pets.get(f), frame))
+    return out
+
+
+def parts_stiffness_checks(model, limits) -> Report:
+    """``stiffness`` and ``stiffness_ratio`` of a set without an assembly record, measured on its strip and PET
+    meshes as for a recorded one; the moduli are templates/materials.toml's."""
+    from types import SimpleNamespace
+
+    from handcad.core import templates
+    flexures = parts_flexures(model)
+    if not flexures:
+        return Report()
+    mats = templates.load("materials")
+    moduli = {k: float(v["modulus_mpa"]) for k, v in mats.items() if isinstance(v, dict) and "modulus_mpa" in v}
+    return stiffness_checks(model, SimpleNamespace(flexures=flexures, moduli_mpa=moduli), limits)

@@ -29,6 +29,8 @@ from handcad.parts.geometry import box, cut, cylinder, on_bed, prism_x, transfor
 from handcad.parts.part import Part
 from handcad.parts.pet import pet_outline, pet_shape
 
+PET_WINDOW_MIN = 0.5       # narrowest relief window in the PET sheet worth cutting (mm, a few laser kerfs)
+
 BED_PALMAR = rot_x(-90.0)   # mating face (local y = 0) down
 BED_DORSAL = rot_x(90.0)
 
@@ -192,8 +194,13 @@ def build_finger(design, finger: str, g: LinkGeom, params, hw) -> list[Part]:
                            section_ratio=params.base_joint_section_ratio, volume_mm3=vol,
                            joints_z_mm=[0.0, l1], deformable="shown straight, moves with link1", fasteners={})))
     y0 = g.strip_thickness / 2
-    pet = transform(pet_shape(g.strip_width, g.pet_thickness, y0, z0, z1), T)
+    # the window over the base joint's free length, where it leaves a laser-cuttable opening between the rails
+    relief = ((-g.gap / 2, g.gap / 2, params.pet_relief_rail)
+              if g.strip_width - 2 * params.pet_relief_rail >= PET_WINDOW_MIN else None)
+    pet = transform(pet_shape(g.strip_width, g.pet_thickness, y0, z0, z1, relief), T)
     parts.append(Part(f"{finger}_pet", "pet_insert", "pet", 1, pet, f"{finger}_link1", on_bed(pet, inv, BED_DORSAL),
-                      dict(meta_common, sheet_thickness_mm=g.pet_thickness, deformable="moves with link1", fasteners={}),
-                      outline=pet_outline(g.strip_width, z0, z1)))
+                      dict(meta_common, sheet_thickness_mm=g.pet_thickness, deformable="moves with link1", fasteners={},
+                           base_relief_z_mm=None if relief is None else [relief[0], relief[1]],
+                           base_joint_width_mm=g.strip_width if relief is None else 2 * params.pet_relief_rail),
+                      outline=pet_outline(g.strip_width, z0, z1, relief)))
     return parts

@@ -26,6 +26,7 @@ class PartParams:
     joint_gap: float = LINK.joint_gap     # 3 mm free flexure length between link ends, at the strip plane
     joint_stop_margin_deg: float = LINK.stop_margin_deg   # 2 deg: a wedge opens this much beyond half the range
     base_joint_section_ratio: float = 0.6  # base-joint strip section / distal-joint strip section
+    pet_relief_rail: float = 0.8          # PET side rails left across the base joint's window (each; 2 kerfs wide)
     strip_side_clearance: float = 0.3     # strip/PET pocket, each side
     strip_mount_length: float = 10.0      # strip length clamped in the palm column
     tip_wall: float = 2.0                 # shell material beyond the strip end at the tip

@@ -1,0 +1,52 @@
+"""The v1 fingers' claim "the base joint bends first", measured on their strip and PET meshes when a set has
+no assembly record: ``stiffness`` per joint and ``stiffness_ratio`` K_base / K_distal <= 0.6 per finger.
+
+The PET sheet's window across the base joint (parts/pet.py) is what makes it hold: without it (the broken
+input: rails as wide as the strip leave no window) the PET is 43 % of the base joint's stiffness and the
+ratio is 0.72."""
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from handcad.check.limits import Limits
+from handcad.check.model import PartGeom
+from handcad.check.stiffness import parts_stiffness_checks
+from handcad.core.catalogue import load_hardware
+from handcad.design import schema as D
+from handcad.parts.finger import build_finger, finger_geometries
+from handcad.parts.params import PartParams
+from handcad.parts.tessellate import tessellate
+
+
+def _index_model(params):
+    design = D.paper_design()
+    hw = load_hardware()
+    g = finger_geometries(design, params, hw)["index"]
+    parts = {}
+    for p in build_finger(design, "index", g, params, hw):
+        if p.family in ("flexure", "pet_insert"):
+            parts[p.name] = PartGeom(p.name, p.family, p.material, p.quantity, p.body,
+                                     np.asarray(p.print_transform, float), p.meta, mesh_world=tessellate(p.shape))
+    return SimpleNamespace(parts=parts, design=design)
+
+
+def _rows(rep, name):
+    return {r.parts[0]: r for r in rep.results if r.name == name}
+
+
+def test_relieved_pet_lets_the_base_joint_bend_first():
+    rep = parts_stiffness_checks(_index_model(PartParams()), Limits())
+    ratio = _rows(rep, "stiffness_ratio")["index"]
+    assert ratio.ok and ratio.figure == pytest.approx(0.52, abs=0.01)
+    k = _rows(rep, "stiffness")
+    # hand computation, E w t^3 / 12 / L: TPU 12 MPa x 4.6 mm (x 0.6 notched) x 1.2^3, PET 4800 x 4.6 (rails 1.6) x 0.125^3
+    tpu, pet = 12.0 * 1.2 ** 3 / 12 / 3.0, 4800.0 * 0.125 ** 3 / 12 / 3.0
+    assert k["index_distal"].figure == pytest.approx(4.6 * (tpu + pet), rel=0.01)
+    assert k["index_base"].figure == pytest.approx(0.6 * 4.6 * tpu + 1.6 * pet, rel=0.01)
+
+
+def test_unrelieved_pet_fails_the_ratio():
+    rep = parts_stiffness_checks(_index_model(PartParams(pet_relief_rail=2.3)), Limits())
+    ratio = _rows(rep, "stiffness_ratio")["index"]
+    assert not ratio.ok and ratio.figure == pytest.approx(0.72, abs=0.01)
