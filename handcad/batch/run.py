@@ -65,12 +65,15 @@ def _client(workers: int, scheduler: str | None):
         with client:
             yield client
         return
-    logging.getLogger("distributed").setLevel(logging.ERROR)      # no INFO lines when the cluster closes
+    # Dask's own log stays off the user's terminal: a heartbeat that meets the closing scheduler logs an ERROR
+    # with a traceback on a loaded machine although every row finished; a row whose worker really dies is
+    # reported as that row's failure ("worker lost: ...") in summary.csv and on stderr.
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
     with warnings.catch_warnings():           # "port 8787 in use": its health page moves to a free port
         warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
         try:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                                   silence_logs=logging.ERROR)
+                                   silence_logs=logging.CRITICAL)
         except Exception as err:
             raise HandcadError(f"batch: the local Dask cluster of {workers} worker(s) did not start "
                                f"({type(err).__name__}: {cut(str(err), 200)})") from None
