@@ -91,3 +91,39 @@ def test_a_diverging_simulation_is_caught_and_writes_no_log(tmp_path, monkeypatc
     assert mujoco.get_mju_user_warning() is before
     assert list(w.counts.values()) == [1] and "QVEL" in next(iter(w.counts))
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_trial_objects_start_clear_of_the_hand_and_seated_on_the_palm(paper_set):
+    """The placement puts an object where the closed digits meet it; in the open pose the 128 mm cylinder was
+    inside the ring and pinky hulls (10 mm) and was shot out when let go, and a power grasp's object floated
+    40 mm in front of the palm, so the fingers squeezed it out: nothing round was held. close() now seats a
+    power grasp's object on the palm and clears it of every hull by the protocol's clearance_mm."""
+    import mujoco
+
+    from handcad.physics import model as PM
+    from handcad.physics import simulate as SIM
+    from handcad.physics import trials as T
+    from handcad.physics.predict import table_iv
+    from handcad.physics.scene import Scene, placement
+    sm = PM.build(paper_set, "right")
+    sc = Scene(sm, "cylinder")
+    obj = table_iv()[0]
+    proto = SIM.protocol(quick=True)
+    clear = float(proto["clearance_mm"])
+    c, R, _ = placement(sm.hand, obj, float(obj["size_mm"]))
+    drv = T.Driver(sc, obj["grasp"], obj["digits"])
+
+    def least_gap_mm():
+        sc.m.geom_margin[sc.geom] = 0.2
+        mujoco.mj_forward(sc.m, sc.d)
+        gaps = [sc.d.contact[k].dist for k in range(sc.d.ncon) if sc.geom in (sc.d.contact[k].geom1, sc.d.contact[k].geom2)]
+        sc.m.geom_margin[sc.geom] = 0.0
+        return 1e3 * min(gaps)
+    mujoco.mj_resetData(sc.m, sc.d)
+    sc.set_object(SIM._dims(obj, float(obj["size_mm"])), 50.0)
+    sc.set_pose(c, R)
+    drv.start(sc.d)
+    assert least_gap_mm() < -5.0                      # the broken input: the raw placement is inside a finger
+    T.seat_on_palm(sc, clear)
+    T.clear_start(sc, clear)
+    assert least_gap_mm() >= clear - 0.1

@@ -1,5 +1,5 @@
 """One grasp trial in a :class:`handcad.physics.scene.Scene`: the hand closes on the object (held still by
-a weld when assisted, free when not; no gravity), the object is let go, gravity comes on, and it is held
+its pose put back every step when assisted, free when not; no gravity), the object is let go, gravity comes on, and it is held
 when it stays within the protocol's tolerance of where gravity found it for the hold time.
 
 Servos move at their speed (the datasheet's at the supply voltage, capped by controller.toml's commanded
@@ -87,6 +87,8 @@ class Driver:
         frac = float(preset["thumb_abduction"])
         self.abduction = math.radians((hi - frac * (hi - lo)) - 0.5 * (lo + hi))
         self.ab_act = m.actuator("a_thumb_abduction").id
+        from handcad.physics.force import GRASP_KIND
+        self.power = GRASP_KIND.get(grasp) == "power"
         self.ab_q = m.joint("thumb_abduction").qposadr[0]
 
     def start(self, d) -> None:
@@ -124,7 +126,57 @@ def close(scene, driver, assisted: bool, proto: dict) -> None:
     m.opt.gravity[:] = 0.0
     driver.start(d)
     mujoco.mj_forward(m, d)
+    if driver.power:
+        seat_on_palm(scene, float(proto["clearance_mm"]))
+    obj = clear_start(scene, float(proto["clearance_mm"]))
     run_until(scene, driver, float(proto["close_s"]), obj if assisted else None)
+
+
+def seat_on_palm(scene, clearance_mm: float, reach_mm: float = 150.0) -> None:
+    """A power grasp's object is held against the palm (the paper's assisted grasps): move it along the palm's
+    normal (+y, towards the palm) until its nearest palm hull is ``clearance_mm`` away. Where the digits meet
+    it, with the palm far behind, the closing fingers squeeze it out as soon as it is let go."""
+    import mujoco
+    m, d, g = scene.m, scene.d, scene.geom
+    palm = {k for k in range(m.ngeom) if (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, k) or "").startswith("g_palm")}
+    m.geom_margin[g] = reach_mm * MM
+    try:
+        mujoco.mj_forward(m, d)
+        gaps = [d.contact[k].dist for k in range(d.ncon)
+                if g in (d.contact[k].geom1, d.contact[k].geom2) and ({d.contact[k].geom1, d.contact[k].geom2} & palm)]
+    finally:
+        m.geom_margin[g] = 0.0
+    if gaps and min(gaps) > clearance_mm * MM:
+        d.qpos[scene.qadr + 1] += min(gaps) - clearance_mm * MM
+        mujoco.mj_forward(m, d)
+
+
+def clear_start(scene, clearance_mm: float, rounds: int = 12):
+    """Move the object out of the hand's start pose (open, thumb at its preset abduction) until every hull is
+    at least ``clearance_mm`` from it: each round along the contact normal of the deepest contact, by what it
+    lacks. The placement puts the object where the closed digits meet it, which in the open pose can be inside
+    a finger's hull (10 mm for the 128 mm cylinder); MuJoCo then pushes it out at once and it flies off when
+    let go. The object's (qpos) at the end."""
+    import mujoco
+    m, d, g = scene.m, scene.d, scene.geom
+    q = scene.qadr
+    m.geom_margin[g] = (clearance_mm + 1.0) * MM           # report contacts up to a little beyond the clearance
+    try:
+        for _ in range(rounds):
+            mujoco.mj_forward(m, d)
+            worst, normal = clearance_mm * MM, None
+            for k in range(d.ncon):
+                c = d.contact[k]
+                if g in (c.geom1, c.geom2) and c.dist < worst:
+                    worst = c.dist
+                    normal = np.array(c.frame[:3]) * (1.0 if c.geom2 == g else -1.0)   # from the hand to the object
+            if normal is None:
+                break
+            d.qpos[q:q + 3] += normal * (clearance_mm * MM - worst + 0.05 * MM)
+    finally:
+        m.geom_margin[g] = 0.0
+    mujoco.mj_forward(m, d)
+    return d.qpos[q:q + 7].copy()
 
 
 def hold(scene, driver, gravity_dir, proto: dict) -> tuple[bool, float]:
