@@ -114,11 +114,7 @@ def test_trial_objects_start_clear_of_the_hand_and_seated_on_the_palm(paper_set)
     drv = T.Driver(sc, obj["grasp"], obj["digits"])
 
     def least_gap_mm():
-        sc.m.geom_margin[sc.geom] = 0.2
-        mujoco.mj_forward(sc.m, sc.d)
-        gaps = [sc.d.contact[k].dist for k in range(sc.d.ncon) if sc.geom in (sc.d.contact[k].geom1, sc.d.contact[k].geom2)]
-        sc.m.geom_margin[sc.geom] = 0.0
-        return 1e3 * min(gaps)
+        return 1e3 * sc.hand_contacts(margin_m=0.2)
     mujoco.mj_resetData(sc.m, sc.d)
     sc.set_object(SIM._dims(obj, float(obj["size_mm"])), 50.0)
     sc.set_pose(c, R)

@@ -135,8 +135,8 @@ def _fallback_joints(design, digit, meta, E) -> list[Joint]:
         names, ranges = ["base", "distal"], [tuple(jr.finger_proximal), tuple(jr.finger_distal)]
         widths = [float(strip.get("base_joint_width_mm") or w), w]
     out = []
-    pet_widths = [float(pet.get("base_joint_width_mm") or w), w][:len(names)]      # the PET's relief window
-    for n, zz, rg, ws, wp in zip(names, z, ranges, widths, pet_widths if digit != "thumb" else [w]):
+    pet_widths = [float(pet.get("base_joint_width_mm") or w), w]      # across the PET's window at a finger's base
+    for n, zz, rg, ws, wp in zip(names, z, ranges, widths, pet_widths):
         layers = [(E["tpu"], ws, t)] + ([(E["pet"], wp, t_pet)] if t_pet > 0 else [])
         out.append(Joint(n, zz, rg, arm, joint_stiffness(layers, L), L))
     return out

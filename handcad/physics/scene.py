@@ -37,6 +37,8 @@ class Scene:
         self.qadr = self.m.joint("object").qposadr[0]
         self.vadr = self.m.joint("object").dofadr[0]
         self.mirror = np.diag([-1.0, 1.0, 1.0]) if sm.side == "left" else np.eye(3)
+        self.palm_geoms = {k for k in range(self.m.ngeom)
+                           if (mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_GEOM, k) or "").startswith("g_palm")}
 
     def set_object(self, dims_mm, mass_g: float) -> None:
         """Sizes: a cylinder (diameter, length), a box (size, depth, length); mass in g (uniform solid)."""
@@ -70,18 +72,26 @@ class Scene:
     def object_pos(self) -> np.ndarray:
         return self.d.xpos[self.body].copy()
 
-    def hand_contacts(self, margin_m: float = 0.0) -> float:
-        """Least distance (m) from the object to the hand (negative: penetration), over current contacts."""
+    def contacts(self, margin_m: float = 0.0) -> list:
+        """The object's contacts with the hand, reported up to ``margin_m`` apart (runs mj_forward): (distance m,
+        negative = penetration; unit normal from the hand to the object; the hand geom's id)."""
         import mujoco
         self.m.geom_margin[self.geom] = margin_m
-        mujoco.mj_forward(self.m, self.d)
-        dmin = math.inf
-        for k in range(self.d.ncon):
-            c = self.d.contact[k]
-            if self.geom in (c.geom1, c.geom2):
-                dmin = min(dmin, c.dist)
-        self.m.geom_margin[self.geom] = 0.0
-        return dmin
+        try:
+            mujoco.mj_forward(self.m, self.d)
+            out = []
+            for k in range(self.d.ncon):
+                c = self.d.contact[k]
+                if self.geom in (c.geom1, c.geom2):
+                    sign, other = (1.0, c.geom1) if c.geom2 == self.geom else (-1.0, c.geom2)
+                    out.append((float(c.dist), sign * np.array(c.frame[:3]), int(other)))
+        finally:
+            self.m.geom_margin[self.geom] = 0.0
+        return out
+
+    def hand_contacts(self, margin_m: float = 0.0) -> float:
+        """Least distance (m) from the object to the hand (negative: penetration), over current contacts."""
+        return min((dist for dist, _, _ in self.contacts(margin_m)), default=math.inf)
 
 
 def placement(hand, obj: dict, size_mm: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -72,6 +72,10 @@ def flexion_order(sm, scenes, proto) -> dict:
     mujoco.mj_resetData(m, d)
     sc.set_pose([0.0, -400.0, 0.0], np.eye(3))
     drv.start(d)
+    # (joint name, qpos address, fraction, angle it marks): looked up once, read every step
+    marks = [(name, m.joint(name).qposadr[0], frac, lo + frac * (hi - lo))
+             for name, (digit, joint, (lo, hi)) in sm.joints.items() if joint in ("base", "distal")
+             for frac in ((0.5,) if joint == "base" else (0.1,))]
     first, diverged = {}, False
     while d.time < float(proto["close_s"]):
         drv.apply(d, d.time)
@@ -80,12 +84,9 @@ def flexion_order(sm, scenes, proto) -> dict:
         except T.Diverged:
             diverged = True
             break
-        for name, (digit, joint, (lo, hi)) in sm.joints.items():
-            if joint in ("base", "distal"):
-                q = d.qpos[m.joint(name).qposadr[0]]
-                for frac in ((0.5,) if joint == "base" else (0.1,)):
-                    if q >= lo + frac * (hi - lo) and (name, frac) not in first:
-                        first[(name, frac)] = float(d.time)
+        for name, adr, frac, q_mark in marks:
+            if d.qpos[adr] >= q_mark and (name, frac) not in first:
+                first[(name, frac)] = float(d.time)
     out = {}
     for f in ("index", "middle", "ring", "pinky"):
         tp, td = first.get((f"{f}_base", 0.5)), first.get((f"{f}_distal", 0.1))

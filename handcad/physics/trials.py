@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from handcad.core import templates
+from handcad.physics.force import GRASP_KIND
 from handcad.physics.mjcf import MM
 
 class Diverged(RuntimeError):
@@ -87,7 +88,6 @@ class Driver:
         frac = float(preset["thumb_abduction"])
         self.abduction = math.radians((hi - frac * (hi - lo)) - 0.5 * (lo + hi))
         self.ab_act = m.actuator("a_thumb_abduction").id
-        from handcad.physics.force import GRASP_KIND
         self.power = GRASP_KIND.get(grasp) == "power"
         self.ab_q = m.joint("thumb_abduction").qposadr[0]
 
@@ -137,18 +137,10 @@ def seat_on_palm(scene, clearance_mm: float, reach_mm: float = 150.0) -> None:
     normal (+y, towards the palm) until its nearest palm hull is ``clearance_mm`` away. Where the digits meet
     it, with the palm far behind, the closing fingers squeeze it out as soon as it is let go."""
     import mujoco
-    m, d, g = scene.m, scene.d, scene.geom
-    palm = {k for k in range(m.ngeom) if (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, k) or "").startswith("g_palm")}
-    m.geom_margin[g] = reach_mm * MM
-    try:
-        mujoco.mj_forward(m, d)
-        gaps = [d.contact[k].dist for k in range(d.ncon)
-                if g in (d.contact[k].geom1, d.contact[k].geom2) and ({d.contact[k].geom1, d.contact[k].geom2} & palm)]
-    finally:
-        m.geom_margin[g] = 0.0
+    gaps = [dist for dist, _, other in scene.contacts(reach_mm * MM) if other in scene.palm_geoms]
     if gaps and min(gaps) > clearance_mm * MM:
-        d.qpos[scene.qadr + 1] += min(gaps) - clearance_mm * MM
-        mujoco.mj_forward(m, d)
+        scene.d.qpos[scene.qadr + 1] += min(gaps) - clearance_mm * MM
+        mujoco.mj_forward(scene.m, scene.d)
 
 
 def clear_start(scene, clearance_mm: float, rounds: int = 12):
@@ -158,25 +150,16 @@ def clear_start(scene, clearance_mm: float, rounds: int = 12):
     a finger's hull (10 mm for the 128 mm cylinder); MuJoCo then pushes it out at once and it flies off when
     let go. The object's (qpos) at the end."""
     import mujoco
-    m, d, g = scene.m, scene.d, scene.geom
-    q = scene.qadr
-    m.geom_margin[g] = (clearance_mm + 1.0) * MM           # report contacts up to a little beyond the clearance
-    try:
-        for _ in range(rounds):
-            mujoco.mj_forward(m, d)
-            worst, normal = clearance_mm * MM, None
-            for k in range(d.ncon):
-                c = d.contact[k]
-                if g in (c.geom1, c.geom2) and c.dist < worst:
-                    worst = c.dist
-                    normal = np.array(c.frame[:3]) * (1.0 if c.geom2 == g else -1.0)   # from the hand to the object
-            if normal is None:
-                break
-            d.qpos[q:q + 3] += normal * (clearance_mm * MM - worst + 0.05 * MM)
-    finally:
-        m.geom_margin[g] = 0.0
-    mujoco.mj_forward(m, d)
-    return d.qpos[q:q + 7].copy()
+    q, want = scene.qadr, clearance_mm * MM
+    for _ in range(rounds):
+        # contacts up to a little beyond the clearance; the deepest one short of it
+        short = [(dist, normal) for dist, normal, _ in scene.contacts((clearance_mm + 1.0) * MM) if dist < want]
+        if not short:
+            break
+        dist, normal = min(short, key=lambda c: c[0])
+        scene.d.qpos[q:q + 3] += normal * (want - dist + 0.05 * MM)
+    mujoco.mj_forward(scene.m, scene.d)
+    return scene.d.qpos[q:q + 7].copy()
 
 
 def hold(scene, driver, gravity_dir, proto: dict) -> tuple[bool, float]:
