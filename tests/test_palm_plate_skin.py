@@ -50,3 +50,32 @@ def test_a_cut_that_would_cut_the_plate_apart_is_not_made():
 def test_a_plate_without_thin_parts_is_left_alone():
     plate = cut(box(0, 40, 0, 20, 0, 3), cylinder(2.0, (10, 10, -1), (10, 10, 4)))    # a through hole
     assert plate_skin_tools(plate, 0.0, 3.0, SKIN) == []
+
+
+def _wall_with_a_pocket_tip_at_the_top(over):
+    """A wall 20 x 3 x 10 mm (y 0..3) and a pocket from its inner side that stops 0.2 mm short of its outer face
+    y = 0, a triangle (in x, z) whose tip is on the wall's top: skin_tools cuts the column through the wall."""
+    import cadquery as cq
+
+    from handcad.parts.palm.walls import skin_tools, wall_slabs
+    tri = cq.Wire.makePolygon([cq.Vector(-2, 0.2, 6), cq.Vector(2, 0.2, 6), cq.Vector(0, 0.2, 10)], close=True)
+    tool = cq.Solid.extrudeLinear(cq.Face.makeFromWires(tri), cq.Vector(0, 10, 0))
+    wall = box(-10, 10, 0, 3, 0, 10)
+    slabs = [s for s in wall_slabs([(np.array([[-10, 0, 0], [10, 20, 10]]), 3.0, over)]) if s[0] == 1][:1]
+    cols = skin_tools([tool], slabs, SKIN)
+    return cut(wall, tool, *cols), cols
+
+
+def test_without_an_overrun_a_skin_column_ends_on_the_top_face():
+    """Where two such columns and a pocket's opening meet on the top face, the wall between them pinches to a
+    line (palm_lower of the 120 x 60 mm hand: two open or over-shared edges, see test_range_builds)."""
+    piece, cols = _wall_with_a_pocket_tip_at_the_top((0.0, 0.0))
+    assert cols and max(c.BoundingBox().zmax for c in cols) == pytest.approx(10.0, abs=1e-6)
+
+
+def test_a_skin_column_reaching_the_top_face_runs_on_through_it():
+    piece, cols = _wall_with_a_pocket_tip_at_the_top((1.0, 1.0))
+    assert max(c.BoundingBox().zmax for c in cols) == pytest.approx(11.0, abs=1e-6)
+    assert min(c.BoundingBox().zmin for c in cols) > 5.0          # nothing reaches the bottom: no overrun there
+    mesh = tessellate(piece)
+    assert mesh.is_watertight and len(piece.Solids()) == 1

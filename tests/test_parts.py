@@ -364,3 +364,18 @@ def test_no_clear_cable_route_is_refused_by_name(child_optimized, monkeypatch):
     monkeypatch.setattr(rt, "rise", lambda z0, z1, clear: None)
     with pytest.raises(InputError, match=r"wrist-bay layout.*cable holes.*clear route"):
         build_parts(child_optimized)
+
+
+def test_a_cone_apex_meshes_watertight():
+    """A cone's apex is a degenerate edge of the BRep: OCC's mesh gives it a triangle with a repeated vertex (an
+    edge to itself, seen once), so a pocket whose cone tip lies inside a wall (the thumb's swept region in some
+    palms) made the whole piece fail the manifold check. The STL must not carry it."""
+    import cadquery as cq
+    from handcad.parts.tessellate import tessellate
+    tip_in_wall = cq.Workplane().box(20, 3, 10).val().cut(
+        cq.Solid.makeCone(9, 0, 3.0, pnt=cq.Vector(0, 0, 3), dir=cq.Vector(0, 0, -1)))
+    for shape in (cq.Solid.makeCone(5, 0, 8), tip_in_wall):
+        mesh = tessellate(shape)
+        f = mesh.faces
+        assert not ((f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2])).any()
+        assert mesh.is_watertight and len(mesh.split(only_watertight=False)) == 1

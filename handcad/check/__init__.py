@@ -27,7 +27,7 @@ per part (from the STL file; PET sheets and bought envelopes from ``hand.glb``)
     ``wall_thickness`` (inward ray casting from sampled surface points: the
     thinnest wall must be >= two nozzle widths; flexure parts and
     ``meta["thin_zones"]`` boxes have their own minimum; a far face more than
-    :data:`~handcad.check.limits.WALL_ANTIPARALLEL_DEG` from antiparallel is a sharp edge, not a
+    :data:`~handcad.core.mesh.WALL_ANTIPARALLEL_DEG` from antiparallel is a sharp edge, not a
     wall), ``cable_channel`` and ``fastener_hole`` (a cylinder of cable
     diameter + clearance, or of the fastener diameter, swept along the
     channel or hole axis must not cut the part). Part meta keys read:

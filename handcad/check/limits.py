@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from handcad.core.mesh import WALL_ANTIPARALLEL_DEG, WALL_SAMPLES_MAX, WALL_SAMPLES_MIN, WALL_SAMPLES_PER_MM2
 from handcad.core.tolerances import TOLERANCES, Tolerances
 
 NOZZLE_WALLS = 2                 # thinnest wall, in nozzle widths
 FLEXURE_MIN_WALL_MM = 0.5        # deliberately thin flexure zones: their own minimum
-WALL_ANTIPARALLEL_DEG = 20.0     # a wall's far face is within this of antiparallel; else it is an edge
 SWEEP_STEPS = 11                 # finger poses open -> closed (>= 10 steps)
 THUMB_GRID = 5                   # thumb abduction x flexion samples over their ranges
 PINCH_GAP_MAX_MM = 1.0           # index / middle tip must come this close to the thumb tip
@@ -38,9 +38,9 @@ class Limits:
     nozzle_mm: float = 0.4
     bed_mm: tuple = (220.0, 220.0, 250.0)
     flexure_min_wall_mm: float = FLEXURE_MIN_WALL_MM
-    wall_samples_per_mm2: float = 0.5
-    wall_samples_max: int = 4000
-    wall_samples_min: int = 300
+    wall_samples_per_mm2: float = WALL_SAMPLES_PER_MM2
+    wall_samples_max: int = WALL_SAMPLES_MAX
+    wall_samples_min: int = WALL_SAMPLES_MIN
     wall_antiparallel_deg: float = WALL_ANTIPARALLEL_DEG
     sweep_steps: int = SWEEP_STEPS
     thumb_grid: int = THUMB_GRID

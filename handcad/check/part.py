@@ -10,6 +10,7 @@ from handcad.check.limits import Limits
 from handcad.check.model import PartGeom
 from handcad.check.report import Report
 from handcad.core.catalogue import load_hardware
+from handcad.core.mesh import wall_probes, wall_sample_count
 from handcad.core.partset import PRINTABLE
 from handcad.design import kinematics as K
 
@@ -31,8 +32,8 @@ def components(mesh) -> int:
 
 
 def n_samples(g: PartGeom, limits: Limits) -> int:
-    return int(np.clip(g.mesh_world.area * limits.wall_samples_per_mm2, limits.wall_samples_min,
-                       limits.wall_samples_max))
+    return wall_sample_count(g.mesh_world.area, limits.wall_samples_per_mm2, limits.wall_samples_min,
+                             limits.wall_samples_max)
 
 
 def wall_thickness(g: PartGeom, limits: Limits) -> tuple[float, np.ndarray | None, float]:
@@ -44,24 +45,13 @@ def wall_thickness(g: PartGeom, limits: Limits) -> tuple[float, np.ndarray | Non
     near a sharp edge (a wedge stop, a chamfer) the ray meets the other face
     of the edge at any small distance, which is an edge, not a thin wall.
     """
-    import trimesh
     mesh, man = g.mesh_world, g.manifold
     limit = float(g.meta.get("min_wall_mm", limits.flexure_min_wall_mm if g.family == "flexure" else limits.min_wall_mm))
     zones = [(np.asarray(z["box"], dtype=float), float(z["min_wall_mm"])) for z in g.meta.get("thin_zones", [])]
     probe = max(2.0, 2.5 * limit)
-    n = n_samples(g, limits)
-    pts, fi = trimesh.sample.sample_surface(mesh, n, seed=0)
-    normals = mesh.face_normals[fi]
-    eps = 1e-4
-    cos_wall = math.cos(math.radians(limits.wall_antiparallel_deg))
+    pts, _, ts = wall_probes(mesh, man, n_samples(g, limits), probe, limits.wall_antiparallel_deg)
     best, where, best_margin, best_lim = probe, None, math.inf, limit
-    for p, nv in zip(pts, normals):
-        hits = man.ray_cast(tuple(p - eps * nv), tuple(p - probe * nv))
-        if not hits:
-            continue
-        if float(np.dot(nv, hits[0].normal)) > -cos_wall:
-            continue
-        t = eps + hits[0].distance * (probe - eps)
+    for p, t in zip(pts, ts):
         lim = limit
         for box, zmin in zones:
             if np.all(p >= box[0]) and np.all(p <= box[1]):

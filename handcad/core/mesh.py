@@ -102,6 +102,39 @@ def from_manifold(man):
                            np.asarray(mm.tri_verts, dtype=np.int64), process=False)
 
 
+WALL_ANTIPARALLEL_DEG = 20.0     # a wall's far face is within this of antiparallel; else it is an edge
+WALL_SAMPLES_PER_MM2 = 0.5       # the wall check's surface samples ...
+WALL_SAMPLES_MIN, WALL_SAMPLES_MAX = 300, 4000      # ... at least and at most
+
+
+def wall_sample_count(area: float, per_mm2: float = WALL_SAMPLES_PER_MM2, lo: int = WALL_SAMPLES_MIN,
+                      hi: int = WALL_SAMPLES_MAX) -> int:
+    """How many surface samples the wall check takes on a mesh of this area (mm2)."""
+    return int(np.clip(area * per_mm2, lo, hi))
+
+
+def wall_probes(mesh, man, n: int, probe: float, antiparallel_deg: float = WALL_ANTIPARALLEL_DEG, seed: int = 0):
+    """(points, normals, thickness) of the walls at ``n`` surface samples (seeded): each sample casts a ray
+    inward (against its face normal) up to ``probe``; the first hit is the opposite face. A sample counts
+    only where that face is within ``antiparallel_deg`` of antiparallel (near a sharp edge the ray meets the
+    edge's other face at any small distance: an edge, not a thin wall). ``man`` is the mesh's manifold."""
+    import math
+
+    import trimesh
+    pts, fi = trimesh.sample.sample_surface(mesh, n, seed=seed)
+    normals = mesh.face_normals[fi]
+    eps = 1e-4
+    cos_wall = math.cos(math.radians(antiparallel_deg))
+    keep, ts = [], []
+    for i, (p, nv) in enumerate(zip(pts, normals)):
+        hits = man.ray_cast(tuple(p - eps * nv), tuple(p - probe * nv))
+        if not hits or float(np.dot(nv, hits[0].normal)) > -cos_wall:
+            continue
+        keep.append(i)
+        ts.append(eps + hits[0].distance * (probe - eps))
+    return pts[keep], normals[keep], np.asarray(ts, dtype=float)
+
+
 def segment_manifold(p0, p1, r, segments: int = 24):
     """A manifold3d cylinder of radius r from point p0 to point p1 (flat ends)."""
     import manifold3d

@@ -65,5 +65,10 @@ def tessellate(shape, tolerance: float = TOLERANCES.mesh_mm, angular_tolerance: 
         raise ValueError("the shape has no faces to mesh")
     mesh = trimesh.Trimesh(np.vstack(verts), np.vstack(tris), process=True)
     mesh.merge_vertices()
+    # a cone's apex (a degenerate edge of the BRep) is meshed with a triangle that repeats a vertex: its edge
+    # to itself is seen once, so the mesh would not be closed. Dropping such a triangle changes no other
+    # edge's count (its two other edges are one edge, seen once each way)
+    f = mesh.faces
+    mesh.update_faces(~((f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2])))
     mesh.remove_unreferenced_vertices()
     return mesh

@@ -11,6 +11,7 @@ from handcad.parts.geometry import box, cut, cylinder, fuse, on_bed, transform
 from handcad.parts.palm.layout import meets
 from handcad.parts.palm.plan import BIG
 from handcad.parts.palm.walls import pocket, skin_cut
+from handcad.parts.palm.webs import cut_thin_webs
 from handcad.parts.part import Part
 
 
@@ -53,11 +54,16 @@ def cavity_tools(pp) -> tuple[list, int]:
     return tools, n_walls
 
 
+SKIN_OVERRUN_MM = 1.0      # a wall's skin column reaching the piece's bottom or top face runs on this far past it
+
+
 def wall_boxes(pp) -> list:
-    """The hollow boxes whose walls no pocket may end in (see walls.wall_slabs): the palm box and the housing."""
+    """The hollow boxes whose walls no pocket may end in (see walls.wall_slabs): the palm box (its bottom and
+    top are palm_lower's own faces) and the housing (its bottom is; its top meets the palm box)."""
     foot, ab, z_bot = pp.foot, pp.ab, pp.z_bot
-    return [(np.array([[foot[0, 0], foot[0, 1], z_bot], [foot[1, 0], foot[1, 1], pp.z_split]]), pp.w),
-            (np.array([[ab[0, 0], ab[0, 1], z_bot], [ab[1, 0], ab[1, 1], ab[1, 2]]]), pp.w)]
+    return [(np.array([[foot[0, 0], foot[0, 1], z_bot], [foot[1, 0], foot[1, 1], pp.z_split]]), pp.w,
+             (SKIN_OVERRUN_MM, SKIN_OVERRUN_MM)),
+            (np.array([[ab[0, 0], ab[0, 1], z_bot], [ab[1, 0], ab[1, 1], ab[1, 2]]]), pp.w, (SKIN_OVERRUN_MM, 0.0))]
 
 
 def screw_corners(pp, fp, z0, z1) -> list:
@@ -108,13 +114,20 @@ def lower_piece(pp, tools, routes, skin, rim_xy, base_xy) -> Part:
     if skin:           # pieces of wall the cut-through columns cut off are dropped (like the sweep islands)
         lower_s, islands_skin = pocket(lower_s, skin)
         islands_lower += islands_skin
+    lower_s, webs = cut_webs(lower_s, params)
     fast_lower = {ps.key: len(rim_xy) + (len(base_xy) if pp.bay_b is None else 0)}
     return Part("palm_lower", "palm", "pla", 1, lower_s, "palm", on_bed(lower_s, np.eye(4), np.eye(4)),
                 {"layout": pp.layout, "screw": ps.key, "wrist_flange": pp.bay_b is None, "z_split_mm": z_split,
                  "sweep_islands_removed_mm3": islands_lower, "fasteners": fast_lower,
-                 "skin_cuts": len(skin), "cable_holes": routes.cable_holes, "cable_routes": routes.routes,
+                 "skin_cuts": len(skin), "thin_webs": webs, "cable_holes": routes.cable_holes, "cable_routes": routes.routes,
                  "thumb_entry_x_mm": routes.entry_x, "thumb_entry_side": routes.entry_side,
                  "bay_shift_mm": pp.bay_shift})
+
+
+def cut_webs(shape, params):
+    """The piece with its thin webs cut away (see webs.cut_thin_webs) and the record of the cuts."""
+    return cut_thin_webs(shape, params.pocket_skin, params.pocket_skin + params.pocket_skin_margin,
+                         params.skin_cut_island_max)
 
 
 def upper_piece(pp, rim_xy) -> Part:
@@ -131,8 +144,9 @@ def upper_piece(pp, rim_xy) -> Part:
                               params.skin_cut_island_max)
     islands_lid += cut_off
     lid_s = cut(fuse(lid_s, *pp.columns.values()), *lid_tools, *holes(rim_xy, ps.clearance_diameter_mm))
+    lid_s, webs = cut_webs(lid_s, params)
     return Part("palm_upper", "palm", "pla", 1, lid_s, "palm", on_bed(lid_s, np.eye(4), np.eye(4)),
-                {"layout": pp.layout, "screw": ps.key, "column_depth_mm": params.column_depth,
+                {"layout": pp.layout, "screw": ps.key, "column_depth_mm": params.column_depth, "thin_webs": webs,
                  "sweep_islands_removed_mm3": islands_lid, "fasteners": {}})
 
 

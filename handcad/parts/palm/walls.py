@@ -81,16 +81,18 @@ def feathers(psi_deg, side, planes, r0, r1, min_angle_deg) -> bool:
     return False
 
 
-def wall_slabs(boxes) -> list[tuple[int, np.ndarray]]:
-    """Vertical walls of hollow boxes [(bounds [[x0, y0, z0], [x1, y1, z1]], wall)] as (normal axis k, slab
-    bounds): the wall's material between its outer and inner face along axis k."""
+def wall_slabs(boxes) -> list[tuple[int, np.ndarray, tuple[float, float]]]:
+    """Vertical walls of hollow boxes [(bounds [[x0, y0, z0], [x1, y1, z1]], wall[, (below, above)])] as (normal
+    axis k, slab bounds, z overrun): the wall's material between its outer and inner face along axis k, and how
+    far a column through it runs on below and above the slab (where the slab ends at the piece's own bottom or
+    top face: a column ending exactly on that face would leave a line of zero-thickness wall there)."""
     out = []
-    for b, w in boxes:
+    for b, w, *over in boxes:
         for k in (0, 1):
             for lo, hi in ((b[0, k], b[0, k] + w), (b[1, k] - w, b[1, k])):
                 s = np.array(b, float)
                 s[0, k], s[1, k] = lo, hi
-                out.append((k, s))
+                out.append((k, s, tuple(over[0]) if over else (0.0, 0.0)))
     return out
 
 
@@ -111,7 +113,7 @@ def skin_tools(tools, slabs, skin):
         if m.status() == manifold3d.Error.NoError and not m.is_empty():
             mans.append((m, bounds_of(t)))
     out = []
-    for k, s in slabs:
+    for k, s, over in slabs:
         u, v = [i for i in range(3) if i != k]
         perm = np.zeros((3, 4))
         perm[0, u], perm[1, v], perm[2, k] = 1.0, 1.0, 1.0        # (u, v, k): project along the wall normal
@@ -120,7 +122,29 @@ def skin_tools(tools, slabs, skin):
             if boxes_overlap(tb, s, skin):
                 cols += _near_face_columns(m, k, s, skin, perm)
         if cols:
-            out += _column_prisms(cols, k, s, u, v)
+            out += _column_prisms(cols, k, s, u, v, over)
+    return out
+
+
+def _column_overrun(cs, s, u, v, over):
+    """The parts of column ``cs`` that reach within a hair of the slab's bottom or top, carried on ``over`` past
+    it (an empty section where nothing reaches)."""
+    import manifold3d
+    zi = 0 if u == 2 else 1                 # which cross-section coordinate is z
+    out = manifold3d.CrossSection()
+    for end, sign, d in ((s[0, 2], -1.0, over[0]), (s[1, 2], 1.0, over[1])):
+        if d <= 0.0:
+            continue
+        band = np.array([[s[0, u], s[0, v]], [s[1, u], s[1, v]]], float)
+        band[0, zi], band[1, zi] = (end - TOLERANCES.skin_sheet_mm, end) if sign > 0 else (end, end + TOLERANCES.skin_sheet_mm)
+        edge = cs ^ manifold3d.CrossSection.square(tuple(band[1] - band[0])).translate(tuple(band[0]))
+        if edge.is_empty():
+            continue
+        step = [0.0, 0.0]
+        step[zi] = sign * d
+        # the edge strip swept out past the end: the hull of it and its shifted copy, piece by piece
+        for piece in edge.decompose():
+            out = out + (piece + piece.translate(tuple(step))).hull()
     return out
 
 
@@ -153,11 +177,15 @@ def _near_face_columns(m, k, s, skin, perm) -> list:
     return cols
 
 
-def _column_prisms(cols, k, s, u, v) -> list:
-    """The columns (cross-sections in the slab's (u, v) plane) as CadQuery prisms through the whole slab."""
+def _column_prisms(cols, k, s, u, v, over=(0.0, 0.0)) -> list:
+    """The columns (cross-sections in the slab's (u, v) plane) as CadQuery prisms through the whole slab; a
+    column reaching the slab's bottom or top runs on by ``over`` (below, above) past it."""
     import manifold3d
     out = []
-    rect = manifold3d.CrossSection.square((s[1, u] - s[0, u], s[1, v] - s[0, v])).translate((s[0, u], s[0, v]))
+    lo, hi = s[0].copy(), s[1].copy()
+    lo[2], hi[2] = lo[2] - over[0], hi[2] + over[1]
+    cols = [c + _column_overrun(c, s, u, v, over) for c in cols]
+    rect = manifold3d.CrossSection.square((hi[u] - lo[u], hi[v] - lo[v])).translate((lo[u], lo[v]))
     cs = manifold3d.CrossSection.batch_boolean(cols, manifold3d.OpType.Add)
     cs = (cs.offset(TOLERANCES.skin_sheet_mm, manifold3d.JoinType.Miter) ^ rect).simplify(0.005)
     for P in cs.to_polygons():
