@@ -46,3 +46,25 @@ def test_a_piece_without_thin_webs_is_left_alone():
     piece = _finned(gap=2.0)
     fixed, rec = cut_thin_webs(piece, LIMIT, SKIN, island_max=5.0)
     assert fixed is piece and rec == {"cuts": 0, "removed_mm3": 0.0}
+
+
+def _tab_on_a_web():
+    """A 20 x 10 x 10 mm block and a 4 x 10 x 4 mm tab beside it (a flange corner) held only by a 0.3 mm plate."""
+    from handcad.parts.geometry import fuse
+    return fuse(box(0, 20, 0, 10, 0, 10), box(21, 25, 0, 10, 6, 10), box(19, 22, 0, 10, 9.7, 10))
+
+
+def test_a_piece_hanging_on_a_web_is_dropped_with_it():
+    piece = _tab_on_a_web()
+    fixed, rec = cut_thin_webs(piece, LIMIT, SKIN, island_max=200.0)
+    assert rec["cuts"] >= 1 and fixed.BoundingBox().xmax < 20.5          # the tab went with the web
+    assert _wall(fixed) >= LIMIT and len(fixed.Solids()) == 1
+
+
+def test_a_piece_holding_a_screw_boss_is_not_cut_off():
+    piece = _tab_on_a_web()
+    boss = [np.array([[22.0, 4.0, 6.0], [24.0, 6.0, 10.0]])]
+    fixed, rec = cut_thin_webs(piece, LIMIT, SKIN, island_max=200.0, keep=boss)
+    assert fixed is piece and rec["cuts"] == 0                        # left thin: the wall check refuses it
+    fixed, rec = cut_thin_webs(piece, LIMIT, SKIN, island_max=50.0)    # nor one larger than island_max
+    assert fixed is piece

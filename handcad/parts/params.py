@@ -70,6 +70,8 @@ class PartParams:
     pocket_skin_margin: float = 0.1       # ... plus this (tessellation of round tools, checker sampling)
     skin_cut_island_max: float = 5.0      # mm3: a plate's skin cut (palm lid) may drop pieces up to this; a cut that
                                           # would cut off more is not made (the thin wall stays, the check refuses it)
+    web_island_max: float = 200.0         # mm3: a thin-web cut may drop a piece it cuts off up to this (a flange corner
+                                          # left hanging on a web), never one holding a screw boss (parts.palm.webs)
     thumb_band_wall: float = 1.5          # a thumb band whose outer radius ends in the palm's back wall (or just past
                                           # its outer face, crossing it at a feather angle): the wall moves out to end
                                           # this far beyond the band radius (>= pocket_skin + pocket_skin_margin)

@@ -114,7 +114,9 @@ def lower_piece(pp, tools, routes, skin, rim_xy, base_xy) -> Part:
     if skin:           # pieces of wall the cut-through columns cut off are dropped (like the sweep islands)
         lower_s, islands_skin = pocket(lower_s, skin)
         islands_lower += islands_skin
-    lower_s, webs = cut_webs(lower_s, params)
+    r_boss = ps.head_diameter_mm / 2
+    lower_s, webs = cut_webs(lower_s, params, [(x, y, z_split - ft, z_split, r_boss) for x, y in rim_xy]
+                             + [(x, y, z_bot, z_bot + ft, r_boss) for x, y in base_xy])
     fast_lower = {ps.key: len(rim_xy) + (len(base_xy) if pp.bay_b is None else 0)}
     return Part("palm_lower", "palm", "pla", 1, lower_s, "palm", on_bed(lower_s, np.eye(4), np.eye(4)),
                 {"layout": pp.layout, "screw": ps.key, "wrist_flange": pp.bay_b is None, "z_split_mm": z_split,
@@ -124,10 +126,12 @@ def lower_piece(pp, tools, routes, skin, rim_xy, base_xy) -> Part:
                  "bay_shift_mm": pp.bay_shift})
 
 
-def cut_webs(shape, params):
-    """The piece with its thin webs cut away (see webs.cut_thin_webs) and the record of the cuts."""
+def cut_webs(shape, params, screws=()):
+    """The piece with its thin webs cut away (see webs.cut_thin_webs) and the record of the cuts; ``screws``:
+    (x, y, z0, z1, r) of its screws, whose bosses no cut may cut off."""
+    keep = [np.array([[x - r, y - r, z0], [x + r, y + r, z1]]) for x, y, z0, z1, r in screws]
     return cut_thin_webs(shape, params.pocket_skin, params.pocket_skin + params.pocket_skin_margin,
-                         params.skin_cut_island_max)
+                         params.web_island_max, keep)
 
 
 def upper_piece(pp, rim_xy) -> Part:
@@ -144,7 +148,7 @@ def upper_piece(pp, rim_xy) -> Part:
                               params.skin_cut_island_max)
     islands_lid += cut_off
     lid_s = cut(fuse(lid_s, *pp.columns.values()), *lid_tools, *holes(rim_xy, ps.clearance_diameter_mm))
-    lid_s, webs = cut_webs(lid_s, params)
+    lid_s, webs = cut_webs(lid_s, params, [(x, y, pp.z_split, pp.z_lid_top, ps.head_diameter_mm / 2) for x, y in rim_xy])
     return Part("palm_upper", "palm", "pla", 1, lid_s, "palm", on_bed(lid_s, np.eye(4), np.eye(4)),
                 {"layout": pp.layout, "screw": ps.key, "column_depth_mm": params.column_depth, "thin_webs": webs,
                  "sweep_islands_removed_mm3": islands_lid, "fasteners": {}})

@@ -5,11 +5,12 @@ corner, it is cut away.
 The rules of :mod:`.walls` keep each pocket's *end* off a wall face; two pockets can still meet at a shallow
 angle and leave a fin between them (a 0.01 mm fin between a skin column and the thumb's band, a 0.1 mm fin in
 the lid where a finger's sweep meets the thumb's). :func:`cut_thin_webs` finds them the way the wall check
-does (rays inward from surface samples, the far face antiparallel: :func:`handcad.core.mesh.wall_probes`, at
-a denser sampling), and for each takes a section across it (normal to the axis the web's normal is most
-square to), where the web is what a disc of the skin's diameter cannot reach (the section less its
-morphological opening). That region, followed along the axis section by section while it lasts, is cut out
-as a prism ``WEB_MARGIN_MM`` wider: at its sides the wall is at least the skin thick. Round by round (new
+does (rays inward from surface samples, the far face antiparallel: :func:`handcad.core.mesh.wall_probes`: the
+check's own samples and a denser set), and for each takes sections across it (normal to each of the two axes
+its normal is most square to), where the web is what a disc of the skin's diameter cannot reach (the section
+less its morphological opening). That region, followed along the axis section by section while it lasts (of
+the two axes, the one it runs out along sooner), is cut out as stepped prisms ``WEB_MARGIN_MM`` wider: at
+their sides the wall is at least the skin thick. Round by round (new
 samples on the cut piece) until no thin wall is found, or ``WEB_ROUNDS`` are spent; a cut that would drop
 more than ``island_max`` of the piece, or leave a mesh that is not closed, is not made (the wall check then
 refuses the set, as before).
@@ -19,6 +20,12 @@ from __future__ import annotations
 import numpy as np
 
 from handcad.core.tolerances import TOLERANCES
+
+try:
+    from OCP.Standard import Standard_Failure
+    KERNEL_ERRORS: tuple = (ValueError, Standard_Failure)     # a boolean the CAD kernel fails on
+except ImportError:        # pragma: no cover - without the kernel nothing here runs
+    KERNEL_ERRORS = (ValueError,)
 
 WEB_SAMPLES_PER_MM2 = 2.0     # surface samples looking for thin walls (the wall check takes 0.5 per mm2)
 WEB_SAMPLES_MAX = 40000
@@ -30,23 +37,30 @@ WEB_ROUNDS = 4
 WEB_CHUNK = 5               # sections per prism
 WEB_OVERLAP_MM = 0.01       # ... and neighbouring prisms overlap by this
 WEB_GRID_MM = 0.01          # the prisms' outlines are snapped to this grid
+WEB_DUST_MM2 = 1e-5         # a piece of a section's thin region smaller than this is numeric dust
 WEB_SLACK = 1.25              # a web seen in a section is up to sqrt(3/2) = 1.22 x its thickness wide
 
 
-def cut_thin_webs(shape, limit: float, skin: float, island_max: float):
+def cut_thin_webs(shape, limit: float, skin: float, island_max: float, keep=()):
     """(shape, {"cuts": n, "removed_mm3": v}): every wall thinner than ``limit`` that is a web (see the module)
     cut away to ``skin``. A cut can leave a smaller web at its edge that the next round takes: of the rounds,
-    the piece with the fewest thin samples (then the thickest thinnest wall) is returned."""
-    from handcad.parts.palm.walls import pocket
-
+    the piece with the fewest thin samples (then the thickest thinnest wall) is returned. A piece a cut cuts
+    off (a flange corner hanging on a web) is dropped if it is at most ``island_max`` and meets none of the
+    ``keep`` boxes ([lo, hi]: what must stay, a screw's boss); else that cut is not made."""
     v0 = shape.Volume()
     worst, tools = web_tools(shape, limit, skin)
     best, cuts, n_cuts = (worst, shape), 0, 0
     for _ in range(WEB_ROUNDS):
         if not tools:
             break
-        fixed, dropped = pocket(shape, tools)
-        if dropped > island_max or not _closed(fixed):
+        try:
+            solids = sorted(shape.cut(*tools).clean().Solids(), key=lambda q: -q.Volume())
+        except KERNEL_ERRORS:   # the kernel gave no shape: this round's cut is not made
+            break
+        if not solids:
+            break
+        fixed, islands = solids[0], solids[1:]
+        if sum(q.Volume() for q in islands) > island_max or any(_meets(q, keep) for q in islands) or not _closed(fixed):
             break
         n_cuts += len(tools)
         shape = fixed
@@ -55,6 +69,12 @@ def cut_thin_webs(shape, limit: float, skin: float, island_max: float):
             best, cuts = (worst, shape), n_cuts
     shape = best[1]
     return shape, {"cuts": cuts, "removed_mm3": round(float(v0 - shape.Volume()), 3)}
+
+
+def _meets(solid, boxes) -> bool:
+    bb = solid.BoundingBox()
+    lo, hi = np.array([bb.xmin, bb.ymin, bb.zmin]), np.array([bb.xmax, bb.ymax, bb.zmax])
+    return any(np.all(lo < np.asarray(b[1])) and np.all(np.asarray(b[0]) < hi) for b in boxes)
 
 
 def _closed(shape) -> bool:
@@ -85,11 +105,11 @@ def web_tools(shape, limit: float, skin: float) -> tuple[tuple[int, float], list
         p, nv = pts[i], normals[i]
         if any(np.all(p >= lo - 0.1) and np.all(p <= hi + 0.1) for lo, hi in covered):
             continue
-        a = int(np.argmin(np.abs(nv)))
-        got = _web_prism(man, p, a, skin)
-        if got is None:
+        # across the web: the two axes most square to its normal; the one along which it runs out sooner
+        got = [g for a in np.argsort(np.abs(nv))[:2] if (g := _web_prism(man, p, int(a), skin)) is not None]
+        if not got:
             continue
-        tool, box = got
+        tool, box = min(got, key=lambda g: float(np.prod(g[1][1] - g[1][0])))
         tools.append(tool)
         covered.append(box)
     return worst, tools
@@ -115,9 +135,8 @@ def _thin_near(section, c, r, seed):
     win = section ^ _square(c, WEB_WINDOW_MM + 2 * r)
     opened = win.offset(-r, manifold3d.JoinType.Round).offset(r, manifold3d.JoinType.Round)
     thin = (win - opened) ^ _square(c, WEB_WINDOW_MM)
-    noise = 1e-3
-    thin = thin.offset(-noise, manifold3d.JoinType.Miter).offset(noise, manifold3d.JoinType.Miter)
-    hit = [q for q in thin.decompose() if not (q ^ seed).is_empty()]
+    # numeric dust of the boolean is dropped by area (not by an erosion: a web can be 2 microns thin)
+    hit = [q for q in thin.decompose() if q.area() > WEB_DUST_MM2 and not (q ^ seed).is_empty()]
     return manifold3d.CrossSection.batch_boolean(hit, manifold3d.OpType.Add) if hit else None
 
 
@@ -161,7 +180,10 @@ def _web_prism(man, p, a, skin):
         lo, hi = np.minimum(lo, _world(u, v, a, b[0], b[1], z0)), np.maximum(hi, _world(u, v, a, b[2], b[3], z1))
     if not solids:
         return None
-    tool = solids[0] if len(solids) == 1 else solids[0].fuse(*solids[1:]).clean()     # one tool: no faces between chunks
+    try:        # one tool: no faces left between the chunks
+        tool = solids[0] if len(solids) == 1 else solids[0].fuse(*solids[1:]).clean()
+    except KERNEL_ERRORS:   # the kernel gave no shape (OCC's "Null TopoDS_Shape"): no cut from this side
+        return None
     return tool, (lo, hi)
 
 
