@@ -34,6 +34,7 @@ WEB_STEP_MM = 0.2             # the web is followed along its axis in sections t
 WEB_REACH_MM = 20.0           # ... at most this far either way
 WEB_MARGIN_MM = 0.05          # the cut is this much wider than the web
 WEB_ROUNDS = 4
+WEB_PICKS = ("square", "short")    # the ways of choosing a web's cutting axis tried each round
 WEB_CHUNK = 5               # sections per prism
 WEB_OVERLAP_MM = 0.01       # ... and neighbouring prisms overlap by this
 WEB_GRID_MM = 0.01          # the prisms' outlines are snapped to this grid
@@ -48,27 +49,53 @@ def cut_thin_webs(shape, limit: float, skin: float, island_max: float, keep=()):
     off (a flange corner hanging on a web) is dropped if it is at most ``island_max`` and meets none of the
     ``keep`` boxes ([lo, hi]: what must stay, a screw's boss); else that cut is not made."""
     v0 = shape.Volume()
-    worst, tools = web_tools(shape, limit, skin)
+    worst, cands = _probe(shape, limit, skin)
     best, cuts, n_cuts = (worst, shape), 0, 0
     for _ in range(WEB_ROUNDS):
-        if not tools:
+        tried = []
+        for tools in cands:         # each way of cutting this round's webs; the one leaving the least thin wall
+            fixed = _cut(shape, tools, island_max, keep)
+            if fixed is not None:
+                w2, c2 = _probe(fixed, limit, skin)
+                tried.append(((w2[0], -w2[1]), w2, c2, fixed, len(tools)))
+        if not tried:
             break
-        try:
-            solids = sorted(shape.cut(*tools).clean().Solids(), key=lambda q: -q.Volume())
-        except KERNEL_ERRORS:   # the kernel gave no shape: this round's cut is not made
-            break
-        if not solids:
-            break
-        fixed, islands = solids[0], solids[1:]
-        if sum(q.Volume() for q in islands) > island_max or any(_meets(q, keep) for q in islands) or not _closed(fixed):
-            break
-        n_cuts += len(tools)
-        shape = fixed
-        worst, tools = web_tools(shape, limit, skin)
+        _, worst, cands, shape, n = min(tried, key=lambda t: t[0])
+        n_cuts += n
         if (worst[0], -worst[1]) < (best[0][0], -best[0][1]):
             best, cuts = (worst, shape), n_cuts
+        if worst[0] == 0:
+            break
     shape = best[1]
     return shape, {"cuts": cuts, "removed_mm3": round(float(v0 - shape.Volume()), 3)}
+
+
+def _probe(shape, limit, skin):
+    """(worst, [tool sets]): the thin walls found and the ways (WEB_PICKS) of cutting them, repeats dropped."""
+    worst, man, spots = thin_spots(shape, limit, skin)
+    sets, seen = [], set()
+    for pick in WEB_PICKS:
+        tools = tools_for(man, spots, skin, pick) if spots else []
+        key = tuple(tuple(np.round(t.BoundingBox().center.toTuple(), 6)) for t in tools)
+        if tools and key not in seen:
+            seen.add(key)
+            sets.append(tools)
+    return worst, sets
+
+
+def _cut(shape, tools, island_max, keep):
+    """The piece with the tools cut away and the pieces they cut off dropped; None if the kernel fails, a piece
+    cut off is too big or holds a ``keep`` box, or the result is not one closed mesh."""
+    try:
+        solids = sorted(shape.cut(*tools).clean().Solids(), key=lambda q: -q.Volume())
+    except KERNEL_ERRORS:
+        return None
+    if not solids:
+        return None
+    fixed, islands = solids[0], solids[1:]
+    if sum(q.Volume() for q in islands) > island_max or any(_meets(q, keep) for q in islands) or not _closed(fixed):
+        return None
+    return fixed
 
 
 def _meets(solid, boxes) -> bool:
@@ -85,34 +112,38 @@ def _closed(shape) -> bool:
     return tessellate(shape).is_watertight and _meshes_closed(shape)
 
 
-def web_tools(shape, limit: float, skin: float) -> tuple[tuple[int, float], list]:
-    """((how many samples found a wall thinner than ``limit``, the thinnest, mm), the prisms that cut those webs
-    away: empty if none)."""
+def thin_spots(shape, limit: float, skin: float):
+    """((count, thinnest), the piece's manifold, [(point, normal)] of the walls thinner than ``limit``, thinnest
+    first): the wall check's own samples (its count, seed 0: the same points on the same mesh) and a denser set."""
     from handcad.core.mesh import to_manifold, wall_probes, wall_sample_count
     from handcad.parts.tessellate import tessellate
 
     mesh = tessellate(shape)
     man = to_manifold(mesh)
     probe = max(2.0, 2.5 * skin)
-    # the wall check's own samples (its count, seed 0: the same points on the same mesh), and a denser set
     counts = (wall_sample_count(mesh.area), wall_sample_count(mesh.area, WEB_SAMPLES_PER_MM2, 1000, WEB_SAMPLES_MAX))
     got = [wall_probes(mesh, man, n, probe) for n in counts]
     pts, normals, ts = (np.concatenate([g[i] for g in got]) for i in range(3))
-    thin = np.argsort(ts)[: int(np.sum(ts < limit))]
-    worst = (len(thin), float(ts.min()) if len(ts) else probe)
+    thin = np.argsort(ts, kind="stable")[: int(np.sum(ts < limit))]
+    return (len(thin), float(ts.min()) if len(ts) else probe), man, [(pts[i], normals[i]) for i in thin]
+
+
+def tools_for(man, spots, skin: float, pick: str) -> list:
+    """The prisms cutting the webs at the thin spots (one per web: a spot inside a prism made is skipped)."""
     tools, covered = [], []
-    for i in thin:
-        p, nv = pts[i], normals[i]
+    for p, nv in spots:
         if any(np.all(p >= lo - 0.1) and np.all(p <= hi + 0.1) for lo, hi in covered):
             continue
-        # across the web: the two axes most square to its normal; the one along which it runs out sooner
-        got = [g for a in np.argsort(np.abs(nv))[:2] if (g := _web_prism(man, p, int(a), skin)) is not None]
+        # across the web: the axis most square to its normal ("square"), or of the two most square the one it
+        # runs out along sooner ("short")
+        axes = np.argsort(np.abs(nv), kind="stable")[: 1 if pick == "square" else 2]
+        got = [g for a in axes if (g := _web_prism(man, p, int(a), skin)) is not None]
         if not got:
             continue
         tool, box = min(got, key=lambda g: float(np.prod(g[1][1] - g[1][0])))
         tools.append(tool)
         covered.append(box)
-    return worst, tools
+    return tools
 
 
 def _axes(a: int):
