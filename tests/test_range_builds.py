@@ -6,7 +6,7 @@ The corners the current geometry cannot build yet are ``xfail(strict=True)``
 position gives the middle and ring cables a straight rise to their columns clear of the thumb's swept
 region, "cable holes"): when the new palm
 lands they pass, strict turns that into a failure, and the mark must be removed.
-The largest (220 x 110 mm) builds and passes today; the short, wide corner (120 x 60 mm) does not yet.
+The largest (220 x 110 mm) and the short, wide corner (120 x 60 mm) build and pass today.
 """
 import pytest
 
@@ -35,11 +35,8 @@ def _build_and_check(tmp_path, design):
     pytest.param(L_LO, R_LO * L_LO, marks=pytest.mark.xfail(strict=True, reason=GEOMETRY), id="smallest"),
     pytest.param(L_HI, R_HI * L_HI, id="largest"),
     # the short, wide corner: its palm_lower was not closed (a wall skin column ending on the top face, and a
-    # cone pocket's tip meshed with a degenerate triangle) until both were fixed; now a 3-micron skin stays on
-    # the x wall's outer face (a pocket ending just inside it) that the thin-web cut does not take
-    pytest.param(L_LO, R_HI * L_LO, id="short_wide", marks=pytest.mark.xfail(strict=True, reason=(
-        "palm_lower of 120 x 60 mm: a 0.003 mm skin on the x wall's outer face the thin-web cut does not take "
-        "(issue 12); remove this mark when it builds"))),
+    # cone pocket's tip meshed with a degenerate triangle), then thin (a web between two skin columns) until fixed
+    pytest.param(L_LO, R_HI * L_LO, id="short_wide"),
 ])
 def test_corner_builds_and_checks(tmp_path, length, breadth):
     from handcad.optimize.run import optimize

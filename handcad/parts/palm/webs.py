@@ -6,11 +6,12 @@ The rules of :mod:`.walls` keep each pocket's *end* off a wall face; two pockets
 angle and leave a fin between them (a 0.01 mm fin between a skin column and the thumb's band, a 0.1 mm fin in
 the lid where a finger's sweep meets the thumb's). :func:`cut_thin_webs` finds them the way the wall check
 does (rays inward from surface samples, the far face antiparallel: :func:`handcad.core.mesh.wall_probes`: the
-check's own samples and a denser set), and for each takes sections across it (normal to each of the two axes
-its normal is most square to), where the web is what a disc of the skin's diameter cannot reach (the section
-less its morphological opening). That region, followed along the axis section by section while it lasts (of
-the two axes, the one it runs out along sooner), is cut out as stepped prisms ``WEB_MARGIN_MM`` wider: at
-their sides the wall is at least the skin thick. Round by round (new
+check's own samples and a denser set), and for each takes sections across it (normal to the axis its normal is
+most square to; ``WEB_PICKS`` can add "short": of the two most square axes, the one it runs out along sooner),
+where the web is what a disc of the skin's diameter cannot reach (the section less its morphological opening).
+That region, followed along the axis section by section while it lasts, is cut out as stepped prisms
+``WEB_MARGIN_MM`` wider: at their sides the wall is at least the skin thick. ("short" clears a 2-micron skin on
+large_adult seed 4 but sent another palm's search into 24 GB of memory: off until that is understood.) Round by round (new
 samples on the cut piece) until no thin wall is found, or ``WEB_ROUNDS`` are spent; a cut that would drop
 more than ``island_max`` of the piece, or leave a mesh that is not closed, is not made (the wall check then
 refuses the set, as before).
@@ -34,11 +35,11 @@ WEB_STEP_MM = 0.2             # the web is followed along its axis in sections t
 WEB_REACH_MM = 20.0           # ... at most this far either way
 WEB_MARGIN_MM = 0.05          # the cut is this much wider than the web
 WEB_ROUNDS = 4
-WEB_PICKS = ("square", "short")    # the ways of choosing a web's cutting axis tried each round
+WEB_PICKS = ("square",)     # the ways of choosing a web's cutting axis tried each round (see tools_for)
 WEB_CHUNK = 5               # sections per prism
 WEB_OVERLAP_MM = 0.01       # ... and neighbouring prisms overlap by this
 WEB_GRID_MM = 0.01          # the prisms' outlines are snapped to this grid
-WEB_DUST_MM2 = 1e-5         # a piece of a section's thin region smaller than this is numeric dust
+WEB_NOISE_MM = 1e-3         # a section's thin region is opened by this first (numeric dust of the boolean)
 WEB_SLACK = 1.25              # a web seen in a section is up to sqrt(3/2) = 1.22 x its thickness wide
 
 
@@ -49,6 +50,14 @@ def cut_thin_webs(shape, limit: float, skin: float, island_max: float, keep=()):
     off (a flange corner hanging on a web) is dropped if it is at most ``island_max`` and meets none of the
     ``keep`` boxes ([lo, hi]: what must stay, a screw's boss); else that cut is not made."""
     v0 = shape.Volume()
+    try:
+        return _cut_rounds(shape, v0, limit, skin, island_max, keep)
+    except KERNEL_ERRORS:       # a kernel failure mid-way (a void bounding box): the piece as it was
+        return shape, {"cuts": 0, "removed_mm3": 0.0}
+
+
+def _cut_rounds(shape, v0, limit, skin, island_max, keep):
+    """:func:`cut_thin_webs`'s rounds."""
     worst, cands = _probe(shape, limit, skin)
     best, cuts, n_cuts = (worst, shape), 0, 0
     for _ in range(WEB_ROUNDS):
@@ -75,8 +84,8 @@ def _probe(shape, limit, skin):
     worst, man, spots = thin_spots(shape, limit, skin)
     sets, seen = [], set()
     for pick in WEB_PICKS:
-        tools = tools_for(man, spots, skin, pick) if spots else []
-        key = tuple(tuple(np.round(t.BoundingBox().center.toTuple(), 6)) for t in tools)
+        tools, boxes = tools_for(man, spots, skin, pick) if spots else ([], [])
+        key = tuple(tuple(np.round(np.concatenate(b), 6)) for b in boxes)
         if tools and key not in seen:
             seen.add(key)
             sets.append(tools)
@@ -128,8 +137,9 @@ def thin_spots(shape, limit: float, skin: float):
     return (len(thin), float(ts.min()) if len(ts) else probe), man, [(pts[i], normals[i]) for i in thin]
 
 
-def tools_for(man, spots, skin: float, pick: str) -> list:
-    """The prisms cutting the webs at the thin spots (one per web: a spot inside a prism made is skipped)."""
+def tools_for(man, spots, skin: float, pick: str) -> tuple[list, list]:
+    """(prisms, their world boxes) cutting the webs at the thin spots (one per web: a spot inside a prism made
+    is skipped)."""
     tools, covered = [], []
     for p, nv in spots:
         if any(np.all(p >= lo - 0.1) and np.all(p <= hi + 0.1) for lo, hi in covered):
@@ -143,7 +153,7 @@ def tools_for(man, spots, skin: float, pick: str) -> list:
         tool, box = min(got, key=lambda g: float(np.prod(g[1][1] - g[1][0])))
         tools.append(tool)
         covered.append(box)
-    return tools
+    return tools, covered
 
 
 def _axes(a: int):
@@ -166,13 +176,23 @@ def _thin_near(section, c, r, seed):
     win = section ^ _square(c, WEB_WINDOW_MM + 2 * r)
     opened = win.offset(-r, manifold3d.JoinType.Round).offset(r, manifold3d.JoinType.Round)
     thin = (win - opened) ^ _square(c, WEB_WINDOW_MM)
-    # numeric dust of the boolean is dropped by area (not by an erosion: a web can be 2 microns thin)
-    hit = [q for q in thin.decompose() if q.area() > WEB_DUST_MM2 and not (q ^ seed).is_empty()]
+    noise = WEB_NOISE_MM           # numeric dust of the boolean
+    thin = thin.offset(-noise, manifold3d.JoinType.Miter).offset(noise, manifold3d.JoinType.Miter)
+    hit = [q for q in thin.decompose() if not (q ^ seed).is_empty()]
     return manifold3d.CrossSection.batch_boolean(hit, manifold3d.OpType.Add) if hit else None
 
 
 def _web_prism(man, p, a, skin):
-    """(prism, its world box) cutting the web at the thin spot p, along axis a; None if no web is seen.
+    """(prism, its world box) cutting the web at the thin spot p, along axis a; None if no web is seen (or the
+    kernel cannot build the prism: an outline whose snapped hole does not close)."""
+    try:
+        return _web_prism_(man, p, a, skin)
+    except KERNEL_ERRORS:
+        return None
+
+
+def _web_prism_(man, p, a, skin):
+    """:func:`_web_prism`, unguarded.
 
     The web is followed section by section; every ``WEB_CHUNK`` sections make one prism of their union, so
     the cut follows a web whose section changes along the axis (a feather along a slanted face) in steps."""
