@@ -49,3 +49,11 @@ def tree(folder) -> dict:
     folder = Path(folder)
     return {p.relative_to(folder).as_posix(): (p.read_bytes() if p.is_file() else None)
             for p in sorted(folder.rglob("*"))}
+
+
+def default_sigint():
+    """Popen(preexec_fn=...): the child takes Ctrl-C as a terminal would. A shell starts a background job with
+    SIGINT ignored and a child inherits that, so a test that sends SIGINT would otherwise depend on how the
+    suite was started (``make test &`` in a script: the command never sees it)."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from clitools import one_error_line, run, tree
+from clitools import default_sigint, one_error_line, run, tree
 from handcad.control.calibration_io import sample_calibration
 from handcad.core import fileio
 from handcad.design import schema as D
@@ -213,7 +213,7 @@ def test_emg_record_interrupted_keeps_the_previous_recording(tmp_path, sig):
     out = tmp_path / "rec.csv"
     out.write_text("the previous recording\n")
     p = subprocess.Popen(_record(out, "--force", "--speed", "1"), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True)
+                         text=True, preexec_fn=default_sigint)
     deadline = time.time() + 60
     while not list(tmp_path.glob(".rec.csv.tmp-*")) and time.time() < deadline:
         time.sleep(0.05)

@@ -10,6 +10,7 @@ import time
 
 import pytest
 
+from clitools import default_sigint
 from handcad.cli import main
 from handcad.control import maestro as mp
 from handcad.control.calibration_io import parse_calibration, sample_calibration
@@ -155,7 +156,7 @@ def test_subprocess_missing_port_no_traceback(calfile):
 def test_subprocess_ctrl_c_sends_safe_pose(calfile):
     p = subprocess.Popen([PY, "-m", "handcad", "servo", "toggle", "--calibration", str(calfile), "--simulate",
                           "--trace"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True)
+                         text=True, preexec_fn=default_sigint)
     try:
         p.stdin.write("\n")                       # close the hand
         p.stdin.flush()
