@@ -116,9 +116,12 @@ def _meets(solid, boxes) -> bool:
 def _closed(shape) -> bool:
     """One closed mesh at the export's tolerance: every edge shared by exactly two triangles (the manifold check's
     rule), and a valid manifold."""
-    from handcad.parts.palm.walls import _meshes_closed
+    import manifold3d
+
+    from handcad.core.mesh import to_manifold
     from handcad.parts.tessellate import tessellate
-    return tessellate(shape).is_watertight and _meshes_closed(shape)
+    mesh = tessellate(shape)        # once: both tests on the same mesh
+    return mesh.is_watertight and to_manifold(mesh).status() == manifold3d.Error.NoError
 
 
 def thin_spots(shape, limit: float, skin: float):
