@@ -3,6 +3,7 @@ import pytest
 
 from handcad.design.profile import load_profile
 from handcad.optimize.run import optimize
+from handcad.parts.buildable import refusal
 
 
 def pytest_collection_modifyitems(config, items):
@@ -13,14 +14,14 @@ def pytest_collection_modifyitems(config, items):
 
 @pytest.fixture(scope="session")
 def adult_design():
-    """The adult profile optimized with seed 0 at the paper's budgets."""
-    return optimize(load_profile("adult"), seed=0)
+    """The adult profile optimized with seed 0 at the paper's budgets, buildable (as `make parts`)."""
+    return optimize(load_profile("adult"), seed=0, accept=refusal)
 
 
 @pytest.fixture(scope="session")
 def child_optimized():
     """The child profile optimized with seed 0 at the paper's budgets (as `make parts USER=child`)."""
-    return optimize(load_profile("child"), seed=0)
+    return optimize(load_profile("child"), seed=0, accept=refusal)
 
 
 @pytest.fixture(scope="session")
@@ -35,7 +36,7 @@ def profile_designs(adult_design, child_optimized):
     """Every profile optimized with seed 0 at the paper's budgets (what `make parts USER=<name>` builds)."""
     from handcad.design.profile import known_profiles
     done = {"adult": adult_design, "child": child_optimized}
-    return {n: done.get(n) or optimize(load_profile(n), seed=0) for n in known_profiles()}
+    return {n: done.get(n) or optimize(load_profile(n), seed=0, accept=refusal) for n in known_profiles()}
 
 
 def _export(tmp_path_factory, design, name):

@@ -1,9 +1,11 @@
 """The v1 fingers' claim "the base joint bends first", measured on their strip and PET meshes when a set has
 no assembly record: ``stiffness`` per joint and ``stiffness_ratio`` K_base / K_distal <= 0.6 per finger.
 
-The PET sheet's window across the base joint (parts/pet.py) is what makes it hold: without it (the broken
-input: rails as wide as the strip leave no window) the PET is 43 % of the base joint's stiffness and the
-ratio is 0.72."""
+The PET sheet's relief across the base joint (parts/pet.py, sized by parts/finger.py's ``pet_relief``) is what
+makes it hold: without it (the broken input: rails as wide as the strip and a target the relief never has to
+meet) the PET is 43 % of the base joint's stiffness and the ratio is 0.72. On a narrow strip (a small hand's
+finger, its screws taking most of the width) two full rails were most of the sheet: the smallest supported
+hand (120 x 48 mm) was refused at 0.725; the relief keeps less PET there, as one central bridge."""
 from types import SimpleNamespace
 
 import numpy as np
@@ -47,6 +49,25 @@ def test_relieved_pet_lets_the_base_joint_bend_first():
 
 
 def test_unrelieved_pet_fails_the_ratio():
-    rep = parts_stiffness_checks(_index_model(PartParams(pet_relief_rail=2.3)), Limits())
+    rep = parts_stiffness_checks(_index_model(PartParams(pet_relief_rail=2.3, base_stiffness_ratio_target=1.0)),
+                                 Limits())
     ratio = _rows(rep, "stiffness_ratio")["index"]
     assert not ratio.ok and ratio.figure == pytest.approx(0.72, abs=0.01)
+
+
+def test_wide_rails_are_narrowed_to_the_target():
+    """Rails asked 2.3 mm wide (no window left) are cut back to what the stiffness target allows."""
+    rep = parts_stiffness_checks(_index_model(PartParams(pet_relief_rail=2.3)), Limits())
+    assert _rows(rep, "stiffness_ratio")["index"].figure == pytest.approx(0.55, abs=0.01)
+
+
+@pytest.mark.parametrize("width,kind", [(10.6, "bridge"), (12.2, "rails")])
+def test_a_narrow_strip_keeps_the_base_joint_softer(width, kind):
+    """A 1.2 mm strip (10.6 mm finger) keeps one central PET bridge; a 2.8 mm one (12.2 mm finger) two narrowed
+    rails: both at the target 0.55, measured on the meshes. Two full 0.8 mm rails gave 0.72 and 0.63."""
+    model = _index_model(PartParams(finger_width=width))
+    pet = model.parts["index_pet"].meta
+    assert pet["base_relief_kind"] == kind and pet["base_joint_width_mm"] < 1.6
+    rep = parts_stiffness_checks(model, Limits())
+    ratio = _rows(rep, "stiffness_ratio")["index"]
+    assert ratio.ok and ratio.figure == pytest.approx(0.55, abs=0.01)

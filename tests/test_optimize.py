@@ -82,7 +82,8 @@ def test_every_profile_optimizes_to_a_valid_scaled_design(name, adult_design, qu
 
 
 def test_same_seed_same_design_in_process(adult_design):
-    again = optimize(load_profile("adult"), seed=0)
+    from handcad.parts.buildable import refusal
+    again = optimize(load_profile("adult"), seed=0, accept=refusal)
     assert D.dumps(again) == D.dumps(adult_design)
 
 

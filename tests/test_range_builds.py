@@ -1,21 +1,16 @@
 """Issue 12, item 5: CI builds AND fully checks (the export's checks, then ``handcad check``) the smallest
 and the largest corner of the supported range and one interior point.
 
-The corners the current geometry cannot build yet are ``xfail(strict=True)``
-(now the smallest, 120 x 48 mm: its links are buildable since the optimizer's link bound, but no wrist-bay
-position gives the middle and ring cables a straight rise to their columns clear of the thumb's swept
-region, "cable holes"): when the new palm
-lands they pass, strict turns that into a failure, and the mark must be removed.
-The largest (220 x 110 mm) and the short, wide corner (120 x 60 mm) build and pass today.
+Every corner builds since the optimizer's repair step (``optimize(..., accept=refusal)``, what the commands
+run): at the smallest, 120 x 48 mm, the GA's four best distinct members were refused by the parts layout
+(three "cable holes", one finger too narrow for its screws) and the fifth builds; its narrow strips then met
+the stiffness ratio only once the PET relief was sized by the stiffness model (parts/finger.py ``pet_relief``).
 """
 import pytest
 
 from handcad.design.profile import from_measurements, supported_range
 
 (L_LO, L_HI), (R_LO, R_HI) = supported_range()["hand_length_mm"], supported_range()["breadth_ratio"]
-GEOMETRY = ("the current wrist-bay router cannot build this corner (cable holes: the middle and ring cables' "
-            "straight rises meet the thumb's swept region); "
-            "the parts geometry rewrite of issue 12 makes it build: remove this mark then")
 
 
 def _build_and_check(tmp_path, design):
@@ -31,8 +26,9 @@ def _build_and_check(tmp_path, design):
 
 
 @pytest.mark.slow
+@pytest.mark.long
 @pytest.mark.parametrize("length,breadth", [
-    pytest.param(L_LO, R_LO * L_LO, marks=pytest.mark.xfail(strict=True, reason=GEOMETRY), id="smallest"),
+    pytest.param(L_LO, R_LO * L_LO, id="smallest"),
     pytest.param(L_HI, R_HI * L_HI, id="largest"),
     # the short, wide corner: its palm_lower was not closed (a wall skin column ending on the top face, and a
     # cone pocket's tip meshed with a degenerate triangle), then thin (a web between two skin columns) until fixed
@@ -40,7 +36,8 @@ def _build_and_check(tmp_path, design):
 ])
 def test_corner_builds_and_checks(tmp_path, length, breadth):
     from handcad.optimize.run import optimize
-    design = optimize(from_measurements(length, breadth, name="corner"), seed=0)
+    from handcad.parts.buildable import refusal
+    design = optimize(from_measurements(length, breadth, name="corner"), seed=0, accept=refusal)
     _build_and_check(tmp_path, design)
 
 

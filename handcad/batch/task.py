@@ -78,9 +78,10 @@ def run_row(inputs: dict, folder: str) -> dict:
         from handcad.export.folder import export_set
         from handcad.export.writers import DEFAULT_WRITERS
         from handcad.optimize.run import optimize
+        from handcad.parts.buildable import refusal
 
         prof = from_measurements(inputs["hand_length_mm"], inputs["hand_breadth_mm"], name=inputs["name"])
-        design = optimize(prof, seed=inputs["seed"], budget_scale=inputs["budget_scale"])
+        design = optimize(prof, seed=inputs["seed"], budget_scale=inputs["budget_scale"], accept=refusal)
         export_set(design, Path(folder), writers=DEFAULT_WRITERS + (batch_writer(inputs),))
         figures = json.loads((Path(folder) / INPUTS_FILE).read_text(encoding="utf-8"))["summary"]
         out.update(status="ok", **{k: figures.get(k) for k in FIGURES})

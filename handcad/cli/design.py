@@ -79,13 +79,14 @@ def optimize_progress(enabled: bool = True):
 def cmd_optimize(args) -> int:
     from handcad.core.fileio import preflight
     from handcad.design.context import resolve_profile
-    from handcad.optimize.run import optimize
     from handcad.design import schema as D
+    from handcad.optimize.run import optimize
+    from handcad.parts.buildable import refusal
 
     preflight("--output", args.output)
     prof = resolve_profile(args.user, args.hand_length, args.hand_breadth)
     callback, finish = optimize_progress(not args.quiet)
-    design = optimize(prof, seed=args.seed, budget_scale=args.budget_scale, progress=callback)
+    design = optimize(prof, seed=args.seed, budget_scale=args.budget_scale, progress=callback, accept=refusal)
     finish()
     D.save(design, args.output)
     return 0

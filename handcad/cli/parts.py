@@ -35,10 +35,12 @@ def _note(msg: str) -> None:
 def cmd_parts(args) -> int:
     from handcad.export.folder import prepare_out
     from handcad.optimize.run import design_for_user
+    from handcad.parts.buildable import refusal
 
     prepare_out(args.out)                                  # before minutes of optimizing
     callback, finish = optimize_progress(not args.quiet)
-    design = design_for_user(args.user, args.seed, args.redo, Path(args.out), progress=callback, note=_note)
+    design = design_for_user(args.user, args.seed, args.redo, Path(args.out), progress=callback, note=_note,
+                             accept=refusal)
     finish()
     return export_and_report(design, args.out, force=args.force, slice=args.slice, quiet=args.quiet)
 

@@ -24,6 +24,8 @@ class GASettings:
     mutation: float = 0.3    # mu
     n_iter: int = 100
     max_attempts_per_child: int = 2000   # "while constraints not met": give up after this many
+    n_ranked: int = 12                   # not the paper's: how many distinct good members the result keeps
+    ranked_spacing: float = 0.3          # ... each this far (unit-box distance) from every better one kept
 
 
 @dataclass(frozen=True)
@@ -32,6 +34,19 @@ class GAResult:
     j_best: float
     history: np.ndarray      # best J of each generation, (N + 1,)
     attempts: int            # children generated, rejected ones included
+    ranked: np.ndarray = None    # (n, d): the best members seen, best first (u_best), mutually ranked_spacing apart
+    ranked_j: np.ndarray = None  # (n,): their J
+
+
+def _ranked(U, J, s: GASettings):
+    """The best members of U by J (stable: the first seen wins a tie), each ``ranked_spacing`` from the better ones."""
+    keep = []
+    for i in np.argsort(-J, kind="stable"):
+        if all(np.linalg.norm(U[i] - U[k]) > s.ranked_spacing for k in keep):
+            keep.append(i)
+            if len(keep) >= s.n_ranked:
+                break
+    return U[keep].copy(), J[keep].copy()
 
 
 def _children(parents, n, rng, s: GASettings, feasible):
@@ -64,10 +79,13 @@ def ga(objective, feasible, P0, rng: np.random.Generator, settings: GASettings =
     P, J = P[order], J[order]
     u_best, j_best = P[0].copy(), float(J[0])
     history, attempts = [j_best], 0
+    seen_u, seen_j = [P], [J]
     for i in range(s.n_iter):
         P, n_att = _children(P[: s.k_p], s.k, rng, s, feasible)
         attempts += n_att
         J = objective(P)
+        seen_u.append(P)
+        seen_j.append(J)
         order = np.argsort(-J, kind="stable")
         P, J = P[order], J[order]
         if J[0] > j_best:
@@ -75,4 +93,6 @@ def ga(objective, feasible, P0, rng: np.random.Generator, settings: GASettings =
         history.append(float(J[0]))
         if progress:
             progress(i + 1, s.n_iter, j_best)
-    return GAResult(u_best=u_best, j_best=j_best, history=np.array(history), attempts=attempts)
+    ranked, ranked_j = _ranked(np.vstack(seen_u), np.concatenate(seen_j), s)
+    return GAResult(u_best=u_best, j_best=j_best, history=np.array(history), attempts=attempts,
+                    ranked=ranked, ranked_j=ranked_j)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from handcad.core.errors import HandcadError, InputError
+from handcad.core.errors import HandcadError, InputError, cut
 from handcad.design import objective as H
 from handcad.design import profile as P
 from handcad.design import schema as D
@@ -31,13 +31,17 @@ def hand_picked(prof: P.Profile) -> D.HandDesign:
         thumb=D.Thumb(theta_2t=t.theta_2t, theta_4t=t.theta_4t, l_1t=t.l_1t * s, l_2t=t.l_2t * s, l_3t=t.l_3t * s))
 
 
-def optimize(prof: P.Profile, seed: int = 0, budget_scale: float = 1.0, progress=None) -> D.HandDesign:
+def optimize(prof: P.Profile, seed: int = 0, budget_scale: float = 1.0, progress=None, accept=None) -> D.HandDesign:
     """Algorithm 1 for each finger, then Algorithm 2 over the 16 parameters of Table II.
 
     The design returned is exactly what its opt.json holds (:func:`handcad.design.schema.canonical`):
     building from it or from the file gives the same bytes.
 
     ``progress(done, total, j_best)`` is called after each GA generation when given.
+
+    ``accept(design) -> None | str`` (the parts stage's :func:`handcad.parts.buildable.refusal`, given by the
+    commands) makes the run return only a design the parts stage can build: the GA's best member it takes,
+    else the next of its ranked members (:func:`_first_buildable`); without it, the GA's best.
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**32:
         raise InputError("seed", seed, "must be a whole number in 0..4294967295")
@@ -64,31 +68,55 @@ def optimize(prof: P.Profile, seed: int = 0, budget_scale: float = 1.0, progress
     objective = lambda U: H.evaluate(H.from_unit(U, B), ctx)["J"]
     feasible = lambda U: H.feasible(H.from_unit(U, B), ctx)
     res = ga(objective, feasible, P0, rng, ga_s, progress=progress)
-    best = H.from_vector(start, H.from_unit(res.u_best, B))
-    rep = H.report(best, ctx)
-    return D.canonical(best.with_(
-        optimizer={"name": "cem+ga", "seed": int(seed), "budget_scale": float(budget_scale),
-                   "hand_picked_member": bool(members),
-                   "cem": {"k": cem_s.k, "k_e": cem_s.k_e, "epsilon": cem_s.epsilon, "N": cem_s.n_iter,
-                           "sigma0": cem_s.sigma0_scale},
-                   "ga": {"k": ga_s.k, "k_p": ga_s.k_p, "alpha": ga_s.alpha, "C": ga_s.crossover,
-                          "mu": ga_s.mutation, "N": ga_s.n_iter},
-                   "bounds": {p: list(v) for p, v in prof.ga_bounds.items()},
-                   "finger_J_mm2": finger_j, "ga_children_generated": int(res.attempts)},
-        objective={"J": rep["J"], "d_max_obj_mm": rep["d_max_obj_mm"], "l_int_mm": rep["l_int_mm"],
-                   "d_max_obj_mm_by_finger": rep["d_max_obj_mm_by_finger"]}))
+    meta = {"name": "cem+ga", "seed": int(seed), "budget_scale": float(budget_scale),
+            "hand_picked_member": bool(members),
+            "cem": {"k": cem_s.k, "k_e": cem_s.k_e, "epsilon": cem_s.epsilon, "N": cem_s.n_iter,
+                    "sigma0": cem_s.sigma0_scale},
+            "ga": {"k": ga_s.k, "k_p": ga_s.k_p, "alpha": ga_s.alpha, "C": ga_s.crossover,
+                   "mu": ga_s.mutation, "N": ga_s.n_iter},
+            "bounds": {p: list(v) for p, v in prof.ga_bounds.items()},
+            "finger_J_mm2": finger_j, "ga_children_generated": int(res.attempts)}
+
+    def design_of(u, extra=None):
+        d = H.from_vector(start, H.from_unit(u, B))
+        rep = H.report(d, ctx)
+        return D.canonical(d.with_(
+            optimizer={**meta, **(extra or {})},
+            objective={"J": rep["J"], "d_max_obj_mm": rep["d_max_obj_mm"], "l_int_mm": rep["l_int_mm"],
+                       "d_max_obj_mm_by_finger": rep["d_max_obj_mm_by_finger"]}))
+
+    if accept is None:
+        return design_of(res.u_best)
+    return _first_buildable(design_of, res, accept, prof)
+
+
+def _first_buildable(design_of, res, accept, prof) -> D.HandDesign:
+    """The repair step: the best of the GA's ranked members (best first) that ``accept`` takes.
+
+    ``accept(design) -> None | str`` is the parts stage's own test (why it cannot build the design, or None);
+    the design returned records which member it is and why the better ones were refused."""
+    refused = []
+    for rank, (u, j) in enumerate(zip(res.ranked, res.ranked_j)):
+        design = design_of(u)
+        why = accept(design)
+        if why is None:
+            return design_of(u, {"buildable": {"checked_by": f"{accept.__module__}.{accept.__qualname__}", "rank": rank,
+                                               "refused": refused}})
+        refused.append({"rank": rank, "J": round(float(j), 3), "reason": cut(" ".join(str(why).split()), 400)})
+    raise InputError("design", prof.name, f"none of the GA's {len(refused)} best distinct designs can be built: "
+                     + "; ".join(f"#{r['rank']} {r['reason']}" for r in refused[:3]))
 
 
 def optimize_to_file(user=None, hand_length=None, hand_breadth=None, seed=0, budget_scale=1.0, out="opt.json",
-                     progress=None) -> D.HandDesign:
+                     progress=None, accept=None) -> D.HandDesign:
     """Optimize a named or measured profile and write the design file atomically."""
     prof = resolve_profile(user, hand_length, hand_breadth)
-    design = optimize(prof, seed=seed, budget_scale=budget_scale, progress=progress)
+    design = optimize(prof, seed=seed, budget_scale=budget_scale, progress=progress, accept=accept)
     D.save(design, Path(out))
     return design
 
 
-def design_for_user(user: str, seed: int, redo: bool, out: Path, progress=None, note=None) -> D.HandDesign:
+def design_for_user(user: str, seed: int, redo: bool, out: Path, progress=None, note=None, accept=None) -> D.HandDesign:
     """Reuse ``out/opt.json`` when it was made for this profile and seed, else optimize.
 
     An unreadable or invalid ``out/opt.json`` is refused (an :class:`InputError`) unless
@@ -108,4 +136,4 @@ def design_for_user(user: str, seed: int, redo: bool, out: Path, progress=None, 
         if note:
             note(f"{existing} was made for profile {made_for[0]} seed {made_for[1]}; optimizing "
                  f"{prof.name} seed {seed}")
-    return optimize(prof, seed=seed, progress=progress)
+    return optimize(prof, seed=seed, progress=progress, accept=accept)

@@ -30,6 +30,7 @@ from handcad.parts.part import Part
 from handcad.parts.pet import pet_outline, pet_shape
 
 PET_WINDOW_MIN = 0.5       # narrowest relief window in the PET sheet worth cutting (mm, a few laser kerfs)
+PET_KEEP_MIN = 0.3         # narrowest PET left across the base joint (a rail or the bridge), mm: it must survive handling
 
 BED_PALMAR = rot_x(-90.0)   # mating face (local y = 0) down
 BED_DORSAL = rot_x(90.0)
@@ -71,7 +72,7 @@ def link_geom(thickness, width, ranges_hi_deg, params, hw, thinned: bool, field:
     screw_x = width / 2 - params.screw_edge_wall - scr.clearance_diameter_mm / 2
     strip_w = 2 * (screw_x - scr.clearance_diameter_mm / 2 - params.screw_edge_wall - params.strip_side_clearance)
     if strip_w < 1.0:
-        raise InputError(field, round(width, 3), f"link width leaves a {strip_w:.2f} mm strip beside the "
+        raise InputError(field, round(float(width), 3), f"link width leaves a {strip_w:.2f} mm strip beside the "
                          f"{scr.key} clamping screws; needs >= 1 mm (widen params.finger_width or space the fingers)")
     ch_d = hw.cable_diameter_mm + params.cable_channel_clearance
     ch_y = -(t / 2 + params.cable_wall + ch_d / 2)
@@ -160,6 +161,37 @@ def shell_halves(g: LinkGeom, a: float, b: float, wedge_a: int | None, wedge_b: 
     return cut(palmar, *tools_p), cut(dorsal, *tools_d)
 
 
+def pet_relief(g: LinkGeom, params, materials=None):
+    """The PET sheet's relief across the base joint's free length: (z_lo, z_hi, kind, keep) or None (parts/pet.py).
+
+    The PET kept across the joint (``keep`` mm of width) is at most ``2 * params.pet_relief_rail`` and at most
+    what keeps the joint-stiffness model's K_base / K_distal (:func:`handcad.design.flexure.layer_stiffness`,
+    TPU and PET moduli from templates/materials.toml) at ``params.base_stiffness_ratio_target``: on a narrow
+    strip (small hands, whose screws take most of the width) two 0.8 mm rails are most of the sheet, and the
+    PET alone would make the base joint as stiff as 0.72 x the distal one. The kept width is two rails
+    around a window when the window is at least ``PET_WINDOW_MIN`` wide, else one central bridge.
+    """
+    from handcad.design.flexure import layer_stiffness
+    from handcad.parts.digits.catalogue import flexure_materials
+
+    m = flexure_materials() if materials is None else materials
+    w, gap = g.strip_width, g.gap
+    tpu = lambda width: layer_stiffness(m.tpu_modulus, width, g.strip_thickness, gap)
+    pet_per_mm = float(layer_stiffness(m.pet_modulus, 1.0, g.pet_thickness, gap))
+    base_tpu = g.base_notch_width if g.base_notch_width is not None else w
+    k_distal = float(tpu(w)) + pet_per_mm * w
+    keep = min(w, 2 * params.pet_relief_rail,
+               (params.base_stiffness_ratio_target * k_distal - float(tpu(base_tpu))) / pet_per_mm)
+    if keep >= w:
+        return None
+    if keep < PET_KEEP_MIN:
+        raise InputError("params.base_stiffness_ratio_target", params.base_stiffness_ratio_target,
+                         f"leaves {max(keep, 0.0):.2f} mm of PET across the base joint of a {w:.2f} mm strip; "
+                         f"needs >= {PET_KEEP_MIN} mm (raise the target or params.base_joint_section_ratio lower)")
+    kind = "rails" if w - keep >= PET_WINDOW_MIN and keep / 2 >= PET_KEEP_MIN else "bridge"
+    return (-gap / 2, gap / 2, kind, keep)
+
+
 def build_finger(design, finger: str, g: LinkGeom, params, hw) -> list[Part]:
     l1, l2 = design.fingers[finger].l1, design.fingers[finger].l2
     L = l1 + l2
@@ -194,13 +226,12 @@ def build_finger(design, finger: str, g: LinkGeom, params, hw) -> list[Part]:
                            section_ratio=params.base_joint_section_ratio, volume_mm3=vol,
                            joints_z_mm=[0.0, l1], deformable="shown straight, moves with link1", fasteners={})))
     y0 = g.strip_thickness / 2
-    # the window over the base joint's free length, where it leaves a laser-cuttable opening between the rails
-    relief = ((-g.gap / 2, g.gap / 2, params.pet_relief_rail)
-              if g.strip_width - 2 * params.pet_relief_rail >= PET_WINDOW_MIN else None)
+    relief = pet_relief(g, params)
     pet = transform(pet_shape(g.strip_width, g.pet_thickness, y0, z0, z1, relief), T)
     parts.append(Part(f"{finger}_pet", "pet_insert", "pet", 1, pet, f"{finger}_link1", on_bed(pet, inv, BED_DORSAL),
                       dict(meta_common, sheet_thickness_mm=g.pet_thickness, deformable="moves with link1", fasteners={},
                            base_relief_z_mm=None if relief is None else [relief[0], relief[1]],
-                           base_joint_width_mm=g.strip_width if relief is None else 2 * params.pet_relief_rail),
+                           base_relief_kind=None if relief is None else relief[2],
+                           base_joint_width_mm=g.strip_width if relief is None else relief[3]),
                       outline=pet_outline(g.strip_width, z0, z1, relief)))
     return parts

@@ -26,7 +26,8 @@ class PartParams:
     joint_gap: float = LINK.joint_gap     # 3 mm free flexure length between link ends, at the strip plane
     joint_stop_margin_deg: float = LINK.stop_margin_deg   # 2 deg: a wedge opens this much beyond half the range
     base_joint_section_ratio: float = 0.6  # base-joint strip section / distal-joint strip section
-    pet_relief_rail: float = 0.8          # PET side rails left across the base joint's window (each; 2 kerfs wide)
+    pet_relief_rail: float = 0.8          # PET side rails left across the base joint's window (each, at most)
+    base_stiffness_ratio_target: float = 0.55   # K_base / K_distal the PET relief is sized for (the check's limit 0.6)
     strip_side_clearance: float = 0.3     # strip/PET pocket, each side
     strip_mount_length: float = 10.0      # strip length clamped in the palm column
     tip_wall: float = 2.0                 # shell material beyond the strip end at the tip
@@ -89,6 +90,8 @@ class PartParams:
         if not 0.05 <= self.base_joint_section_ratio < 1.0:
             raise InputError("params.base_joint_section_ratio", self.base_joint_section_ratio,
                              "must be in 0.05..1 (the base joint is the thinner one)")
+        if not 0.05 <= self.base_stiffness_ratio_target <= 1.0:
+            raise InputError("params.base_stiffness_ratio_target", self.base_stiffness_ratio_target, "must be in 0.05..1")
         if not 0.1 <= self.servo_travel_use <= 1.0:
             raise InputError("params.servo_travel_use", self.servo_travel_use, "must be in 0.1..1")
         for name in ("finger_thickness", "thumb_thickness", "joint_gap", "finger_width_min"):

@@ -1,0 +1,63 @@
+"""Issue 12: the optimizer returns only designs the parts stage can build (a repair step, not a late refusal).
+
+The GA keeps its best distinct members (``GAResult.ranked``); ``optimize(..., accept=refusal)`` returns the
+best of them the parts stage's layout takes (:func:`handcad.parts.buildable.refusal`: the fingers' sections,
+the palm plan, the wrist bay's cable holes). The broken input: at 180 x 81 mm, seed 0, the GA's best member
+has no wrist-bay position whose cable holes all route ("cable holes"); the next distinct member (J 0.04 %
+lower) builds.
+"""
+import numpy as np
+import pytest
+
+from handcad.core.errors import InputError
+from handcad.design.profile import from_measurements, load_profile
+from handcad.optimize.ga import GASettings, _ranked, ga
+from handcad.optimize.run import optimize
+
+
+def test_ranked_members_are_the_best_distinct_ones():
+    rng = np.random.default_rng(0)
+    f = lambda U: -np.sum((U - 0.3) ** 2, axis=1)
+    s = GASettings(n_iter=20)
+    res = ga(f, lambda U: np.ones(len(U), bool), rng.random((s.k, 3)), rng, s)
+    assert np.array_equal(res.ranked[0], res.u_best) and res.ranked_j[0] == res.j_best
+    assert np.all(np.diff(res.ranked_j) <= 0) and 1 < len(res.ranked) <= s.n_ranked
+    d = np.linalg.norm(res.ranked[:, None] - res.ranked[None], axis=2)
+    assert np.all(d[np.triu_indices(len(d), 1)] > s.ranked_spacing)
+
+
+def test_ranking_keeps_the_first_of_a_tie_and_skips_near_ones():
+    U = np.array([[0.0], [0.1], [1.0], [0.5]])
+    Ur, Jr = _ranked(U, np.array([2.0, 2.0, 1.0, 1.5]), GASettings(n_ranked=3, ranked_spacing=0.3))
+    assert Ur[:, 0].tolist() == [0.0, 0.5, 1.0] and Jr.tolist() == [2.0, 1.5, 1.0]
+
+
+def test_the_first_member_accepted_is_returned_with_the_refusals():
+    prof = load_profile("adult")
+    best = optimize(prof, seed=0, budget_scale=0.1)
+    seen = []
+
+    def picky(design):
+        seen.append(design.objective["J"])
+        return None if len(seen) == 3 else f"no, #{len(seen) - 1}"
+    d = optimize(prof, seed=0, budget_scale=0.1, accept=picky)
+    b = d.optimizer["buildable"]
+    assert b["rank"] == 2 and [r["reason"] for r in b["refused"]] == ["no, #0", "no, #1"]
+    assert seen[0] == best.objective["J"] and seen[0] >= seen[1] >= seen[2] == d.objective["J"]
+    assert b["checked_by"].endswith("picky")
+
+
+def test_no_member_accepted_is_refused_naming_the_design():
+    with pytest.raises(InputError, match=r"design = 'adult'.*none of the GA's \d+ best distinct designs.*#0 never"):
+        optimize(load_profile("adult"), seed=0, budget_scale=0.1, accept=lambda d: "never")
+
+
+@pytest.mark.slow
+def test_a_design_the_bay_cannot_route_is_repaired():
+    from handcad.parts.buildable import refusal
+    prof = from_measurements(180.0, 81.0, name="L180_r45")
+    d = optimize(prof, seed=0, accept=refusal)
+    b = d.optimizer["buildable"]
+    assert b["rank"] >= 1 and "cable holes" in b["refused"][0]["reason"]
+    assert refusal(d) is None
+    assert d.objective["J"] >= 0.99 * b["refused"][0]["J"]
