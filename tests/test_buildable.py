@@ -61,3 +61,24 @@ def test_a_design_the_bay_cannot_route_is_repaired():
     assert b["rank"] >= 1 and "cable holes" in b["refused"][0]["reason"]
     assert refusal(d) is None
     assert d.objective["J"] >= 0.99 * b["refused"][0]["J"]
+
+
+@pytest.mark.slow
+def test_a_thumb_that_closes_onto_the_ring_finger_is_refused_and_repaired():
+    """The broken input: at 140 x 56 mm, seed 0, the GA's best member closes the thumb's tip into the ring
+    finger's (9 mm3 at closing 8/10; the export's motion check refused the set). closing_refusal names the
+    pair; the repaired design (J 2 % lower) closes clear."""
+    from handcad.core.catalogue import load_hardware
+    from handcad.parts import finger
+    from handcad.parts.buildable import closing_refusal, refusal
+    from handcad.parts.params import PartParams
+
+    prof = from_measurements(140.0, 56.0, name="L140_r40")
+    params, hw = PartParams(), load_hardware()
+    best = optimize(prof, seed=0)
+    why = closing_refusal(best, finger.finger_geometries(best, params, hw), params, hw)
+    assert why is not None and "thumb_link2" in why and "ring_link2" in why and "closing" in why
+    d = optimize(prof, seed=0, accept=refusal)
+    assert d.optimizer["buildable"]["rank"] >= 1 and "motion_collision" in d.optimizer["buildable"]["refused"][0]["reason"]
+    assert closing_refusal(d, finger.finger_geometries(d, params, hw), params, hw) is None
+    assert d.objective["J"] >= 0.97 * best.objective["J"]

@@ -9,6 +9,7 @@ import numpy as np
 from handcad.check.geometry import overlap_volume
 from handcad.check.limits import Limits
 from handcad.check.model import Model
+from handcad.design.poses import PINCH_FINGERS
 from handcad.check.posed import Posed, body_manifold, finger_pose, thumb_pose
 from handcad.check.report import Report
 from handcad.design import kinematics as K
@@ -20,7 +21,6 @@ THUMB_THICKNESS_MM = 10.0        # real thumb thickness (grasp size)
 PAPER_GRASP_MM = {"unassisted": 107.0, "assisted": 128.0, "theory": 126.0}
 PAPER_GRASP_TEXT = (f"paper {PAPER_GRASP_MM['unassisted']:.0f} unassisted / {PAPER_GRASP_MM['assisted']:.0f} "
                     f"assisted / {PAPER_GRASP_MM['theory']:.0f} theory")
-PINCH_FINGERS = ("index", "middle")
 
 
 def pinch_check(model: Model, limits: Limits, poses, posed: Posed) -> Report:

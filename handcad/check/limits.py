@@ -6,10 +6,11 @@ from dataclasses import dataclass
 
 from handcad.core.mesh import WALL_ANTIPARALLEL_DEG, WALL_SAMPLES_MAX, WALL_SAMPLES_MIN, WALL_SAMPLES_PER_MM2
 from handcad.core.tolerances import TOLERANCES, Tolerances
+from handcad.design.poses import CLOSING_STEPS
 
 NOZZLE_WALLS = 2                 # thinnest wall, in nozzle widths
 FLEXURE_MIN_WALL_MM = 0.5        # deliberately thin flexure zones: their own minimum
-SWEEP_STEPS = 11                 # finger poses open -> closed (>= 10 steps)
+SWEEP_STEPS = CLOSING_STEPS      # finger poses open -> closed (>= 10 steps): design/poses.py
 THUMB_GRID = 5                   # thumb abduction x flexion samples over their ranges
 PINCH_GAP_MAX_MM = 1.0           # index / middle tip must come this close to the thumb tip
 GAP_SEARCH_MM = 5.0              # min_gap search length (figures above it read ">= 5")

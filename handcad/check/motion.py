@@ -5,13 +5,14 @@ from __future__ import annotations
 import numpy as np
 
 from handcad.check.geometry import aabb_gap, overlap_volume
-from handcad.check.grasp import PINCH_FINGERS, grasp_size, pinch_check
+from handcad.check.grasp import grasp_size, pinch_check
 from handcad.check.limits import Limits
 from handcad.check.model import Model
-from handcad.check.posed import Posed, lerp_pose, thumb_pose
+from handcad.check.posed import Posed, thumb_pose
 from handcad.check.report import Report
 from handcad.core.partset import is_deformable
 from handcad.design import poses as design_poses
+from handcad.design.poses import allowed_touch, closing_sweep
 from handcad.design.profile import FINGERS
 
 
@@ -20,12 +21,6 @@ def _finger_of(body: str) -> str | None:
         if body.startswith(f + "_"):
             return f
     return None
-
-
-def _allowed_touch(ba: str, bb: str) -> bool:
-    """Body pairs meant to touch in motion: the thumb tip and the index / middle tips (pinch)."""
-    pair = {ba, bb}
-    return any(pair == {"thumb_link2", f"{f}_link2"} for f in PINCH_FINGERS)
 
 
 def _relkey(Ta, Tb):
@@ -37,14 +32,12 @@ def motion_checks(model: Model, limits: Limits, poses=design_poses) -> Report:
     rep = Report()
     d = model.design
     P = poses.Pose
-    open_, closed = P.open(d), P.closed(d)
+    open_ = P.open(d)
     rigid = [n for n, g in model.parts.items() if not is_deformable(g) and g.mesh_world is not None]
     posed = Posed(model, rigid)
     jr = d.joint_ranges
     n = max(int(limits.sweep_steps), 2)
-    sweeps = []
-    for i in range(n):
-        sweeps.append(("fingers", f"closing {i}/{n - 1}", lerp_pose(open_, closed, i / (n - 1))))
+    sweeps = [("fingers", label, pose) for label, pose in closing_sweep(open_, P.closed(d), n)]
     for a in np.linspace(*jr.thumb_abduction, limits.thumb_grid):
         for f in np.linspace(*jr.thumb_flexion, limits.thumb_grid):
             sweeps.append(("thumb", f"thumb abd {a:.0f} flex {f:.0f}", thumb_pose(open_, a, f)))
@@ -62,7 +55,7 @@ def motion_checks(model: Model, limits: Limits, poses=design_poses) -> Report:
             for b in rigid[i + 1:]:
                 gb = model.parts[b]
                 # contact pairs on different bodies may touch (<= tolerance) but not interpenetrate
-                if ga.body == gb.body or _allowed_touch(ga.body, gb.body):
+                if ga.body == gb.body or allowed_touch(ga.body, gb.body):
                     continue
                 Ta, Tb = T.get(ga.body, np.eye(4)), T.get(gb.body, np.eye(4))
                 key = (a, b, _relkey(Ta, Tb))

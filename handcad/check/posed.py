@@ -2,7 +2,7 @@
 bodies' transforms (cached), and one body's parts as one manifold."""
 from __future__ import annotations
 
-from dataclasses import fields, is_dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
@@ -10,20 +10,7 @@ from handcad.check.geometry import aabb
 from handcad.check.model import Model
 from handcad.core.errors import HandcadError
 from handcad.core.mesh import matrix3x4
-
-
-def lerp_pose(a, b, t):
-    """Linear blend of two poses of any nesting of dataclasses, dicts, tuples and numbers."""
-    if is_dataclass(a) and not isinstance(a, type):
-        return replace(a, **{f.name: lerp_pose(getattr(a, f.name), getattr(b, f.name), t) for f in fields(a)
-                             if f.init})
-    if isinstance(a, dict):
-        return {k: lerp_pose(a[k], b[k], t) for k in a}
-    if isinstance(a, (tuple, list)) and not isinstance(a, str):
-        return type(a)(lerp_pose(x, y, t) for x, y in zip(a, b))
-    if isinstance(a, (int, float, np.floating)) and not isinstance(a, bool):
-        return float(a) + (float(b) - float(a)) * t
-    return a
+from handcad.design.poses import lerp_pose  # noqa: F401  (the checks' name for it)
 
 
 def thumb_pose(pose, abduction, flexion):

@@ -11,7 +11,7 @@ from the open pose (:meth:`Pose.open`) to another pose; the builders
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, is_dataclass, replace
 
 import numpy as np
 
@@ -21,6 +21,33 @@ from handcad.design import kinematics
 from handcad.design.profile import FINGERS
 
 BODIES = ("palm", *(f"{f}_link{i}" for f in FINGERS for i in (1, 2)), "thumb_base", "thumb_link1", "thumb_link2")
+CLOSING_STEPS = 11               # finger poses open -> closed (>= 10 steps) of the motion check's closing sweep
+PINCH_FINGERS = ("index", "middle")   # their tips meet the thumb tip (pinch): those body pairs may touch
+
+
+def allowed_touch(ba: str, bb: str) -> bool:
+    """Body pairs meant to touch in motion: the thumb tip and the index / middle tips (pinch)."""
+    return any({ba, bb} == {"thumb_link2", f"{f}_link2"} for f in PINCH_FINGERS)
+
+
+def lerp_pose(a, b, t):
+    """Linear blend of two poses of any nesting of dataclasses, dicts, tuples and numbers."""
+    if is_dataclass(a) and not isinstance(a, type):
+        return replace(a, **{f.name: lerp_pose(getattr(a, f.name), getattr(b, f.name), t) for f in fields(a)
+                             if f.init})
+    if isinstance(a, dict):
+        return {k: lerp_pose(a[k], b[k], t) for k in a}
+    if isinstance(a, (tuple, list)) and not isinstance(a, str):
+        return type(a)(lerp_pose(x, y, t) for x, y in zip(a, b))
+    if isinstance(a, (int, float, np.floating)) and not isinstance(a, bool):
+        return float(a) + (float(b) - float(a)) * t
+    return a
+
+
+def closing_sweep(open_, closed, steps: int = CLOSING_STEPS) -> list[tuple[str, object]]:
+    """The digits closing together, ``open_`` -> ``closed`` (poses) in ``steps`` poses: [(label, pose)]."""
+    n = max(int(steps), 2)
+    return [(f"closing {i}/{n - 1}", lerp_pose(open_, closed, i / (n - 1))) for i in range(n)]
 
 
 def open_abduction(design) -> float:
