@@ -82,3 +82,27 @@ def test_a_thumb_that_closes_onto_the_ring_finger_is_refused_and_repaired():
     assert d.optimizer["buildable"]["rank"] >= 1 and "motion_collision" in d.optimizer["buildable"]["refused"][0]["reason"]
     assert closing_refusal(d, finger.finger_geometries(d, params, hw), params, hw) is None
     assert d.objective["J"] >= 0.97 * best.objective["J"]
+
+
+def test_a_design_whose_export_is_refused_gives_way_to_the_next(monkeypatch):
+    """make parts and batch: the export is the last judge (export/buildable.py). A set the checks refuse
+    (here a stand-in export that refuses the first design it sees) is not published; the next ranked design
+    that the layout takes is exported, and its opt.json says why the first was refused."""
+    from handcad.check.report import ChecksFailed, Report
+    from handcad.export.buildable import export_accept
+    monkeypatch.setattr("handcad.parts.buildable.refusal", lambda design: None)   # the layout takes every design
+
+    seen = []
+
+    def export(design):
+        seen.append(design)
+        if len(seen) == 1:
+            rep = Report()
+            rep.add("wall_thickness", ("palm_lower",), False, 0.002, 0.8, "mm")
+            raise ChecksFailed(rep, "out/x: not written, ")
+        return {"published": design.objective["J"]}
+    accept = export_accept(export)
+    d = optimize(load_profile("adult"), seed=0, budget_scale=0.1, accept=accept)
+    b = d.optimizer["buildable"]
+    assert len(seen) == 2 and d is seen[1] and accept.manifest == {"published": d.objective["J"]}
+    assert b["rank"] == 1 and "wall_thickness palm_lower: 0.002" in b["refused"][-1]["reason"]

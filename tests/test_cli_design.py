@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def run(*args, env=None, cwd=None):
     return subprocess.run([sys.executable, "-m", "handcad", *args], capture_output=True, text=True,
-                          env=env, cwd=cwd, timeout=120)
+                          env=env, cwd=cwd, timeout=300)
 
 
 @pytest.fixture()

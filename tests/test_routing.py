@@ -66,3 +66,29 @@ def test_fleet_limit_matches_the_pulley_mesh():
 
     assert cut(lim - 1.0) < 1e-4
     assert cut(lim + 2.0) > 1e-3
+
+
+def test_inside_thumb_never_says_inside_where_the_manifold_is_not():
+    """The cheap test that spares the wrist-bay router a boolean per cable (clearance.inside_thumb) must be
+    safe: a point it calls inside is inside thumb_manifold. Random points over the region's box, adult and
+    child; it finds most of the inside (the region fills about 0.3 of its box)."""
+    import manifold3d
+    import numpy as np
+
+    from handcad.core.catalogue import load_hardware
+    from handcad.design import schema as D
+    from handcad.parts import clearance as cl
+    from handcad.parts import finger
+    from handcad.parts.params import PartParams
+    from handcad.parts.thumb import thumb_geom
+
+    params, hw = PartParams(), load_hardware()
+    design = D.paper_design()
+    bands = cl.thumb_bands(design, thumb_geom(design, params, hw), params, h_max=60.0)
+    m = cl.thumb_manifold(bands)
+    lo, hi = np.array(m.bounding_box()).reshape(2, 3)
+    P = lo + (hi - lo) * np.random.default_rng(0).random((3000, 3))
+    ins = cl.inside_thumb(bands, P)
+    cube = manifold3d.Manifold.cube((0.002, 0.002, 0.002))
+    assert all((cube.translate(tuple(p - 0.001)) ^ m).volume() > 0.9 * 8e-9 for p in P[ins])
+    assert ins.mean() > 0.8 * m.volume() / np.prod(hi - lo)

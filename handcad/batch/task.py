@@ -75,14 +75,14 @@ def run_row(inputs: dict, folder: str) -> dict:
     out = {"name": inputs["name"], "status": "failed", "reason": "", **{k: None for k in FIGURES}}
     try:
         from handcad.design.profile import from_measurements
-        from handcad.export.folder import export_set
+        from handcad.export.buildable import export_first_buildable
         from handcad.export.writers import DEFAULT_WRITERS
         from handcad.optimize.run import optimize
-        from handcad.parts.buildable import refusal
 
         prof = from_measurements(inputs["hand_length_mm"], inputs["hand_breadth_mm"], name=inputs["name"])
-        design = optimize(prof, seed=inputs["seed"], budget_scale=inputs["budget_scale"], accept=refusal)
-        export_set(design, Path(folder), writers=DEFAULT_WRITERS + (batch_writer(inputs),))
+        # the repair step: the first ranked design the layout takes and whose export passes every check
+        optimize(prof, seed=inputs["seed"], budget_scale=inputs["budget_scale"],
+                 accept=export_first_buildable(Path(folder), writers=DEFAULT_WRITERS + (batch_writer(inputs),)))
         figures = json.loads((Path(folder) / INPUTS_FILE).read_text(encoding="utf-8"))["summary"]
         out.update(status="ok", **{k: figures.get(k) for k in FIGURES})
     except HandcadError as err:

@@ -86,10 +86,34 @@ def cmd_optimize(args) -> int:
     preflight("--output", args.output)
     prof = resolve_profile(args.user, args.hand_length, args.hand_breadth)
     callback, finish = optimize_progress(not args.quiet)
-    design = optimize(prof, seed=args.seed, budget_scale=args.budget_scale, progress=callback, accept=refusal)
-    finish()
+    accept, finished = after_optimizing(refusal, finish, quiet=args.quiet)
+    design = optimize(prof, seed=args.seed, budget_scale=args.budget_scale, progress=callback, accept=accept)
+    finished()
     D.save(design, args.output)
     return 0
+
+
+def after_optimizing(accept, finish, quiet: bool = False):
+    """``(accept', finished)``: the repair step's ``accept`` (see :func:`handcad.optimize.run.optimize`) run
+    after the optimizer's stage line (``finish``), each refused design said on stderr (unless ``quiet``);
+    ``finished()`` ends the stage if ``accept'`` was never called."""
+    state = {"done": False}
+
+    def end():
+        if not state["done"]:
+            state["done"] = True
+            finish()
+
+    def wrapped(design):
+        end()
+        why = accept(design)
+        if why is not None and not quiet:
+            b = design.optimizer["buildable"]
+            print(f"handcad: note: the GA's design #{b['rank']} (J = {design.objective['J']:,.0f} mm^2) cannot be "
+                  f"built ({why}); trying its next best", file=sys.stderr)
+        return why
+    wrapped.label = getattr(accept, "label", None) or f"{accept.__module__}.{accept.__qualname__}"
+    return wrapped, end
 
 
 def cmd_evaluate(args) -> int:

@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from handcad.cli.design import design_arg, optimize_progress
+from handcad.cli.design import after_optimizing, design_arg, optimize_progress
 from handcad.core.options import SEED
 
 
@@ -34,15 +34,19 @@ def _note(msg: str) -> None:
 
 def cmd_parts(args) -> int:
     from handcad.export.folder import prepare_out
+    from handcad.export.buildable import export_accept
     from handcad.optimize.run import design_for_user
-    from handcad.parts.buildable import refusal
 
     prepare_out(args.out)                                  # before minutes of optimizing
     callback, finish = optimize_progress(not args.quiet)
+    exporting = export_accept(lambda d: export_set_staged(d, args.out, force=args.force, slice=args.slice,
+                                                          quiet=args.quiet))
+    accept, finished = after_optimizing(exporting, finish, quiet=args.quiet)
     design = design_for_user(args.user, args.seed, args.redo, Path(args.out), progress=callback, note=_note,
-                             accept=refusal)
-    finish()
-    return export_and_report(design, args.out, force=args.force, slice=args.slice, quiet=args.quiet)
+                             accept=accept)
+    finished()
+    m = exporting.manifest or export_set_staged(design, args.out, force=args.force, slice=args.slice, quiet=args.quiet)
+    return report_written(m, args.out)
 
 
 def cmd_export(args) -> int:
@@ -78,6 +82,12 @@ def export_and_report(design, out, force: bool = False, slice: bool = False, qui
     anyway, the failures recorded in the manifest). ``slice`` also runs PrusaSlicer
     on every STL (grams and print time in the BOM and checklist).
     """
+    return report_written(export_set_staged(design, out, force=force, slice=slice, quiet=quiet), out)
+
+
+def export_set_staged(design, out, force: bool = False, slice: bool = False, quiet: bool = False) -> dict:
+    """:func:`handcad.export.folder.export_set` with the default writers and a line (or bar) per stage; the
+    manifest. Raises :class:`handcad.check.report.ChecksFailed` when a check fails (unless ``force``)."""
     from handcad.core.progress import Stages
     from handcad.export.folder import export_set
     from handcad.export.writers import DEFAULT_WRITERS
@@ -90,6 +100,11 @@ def export_and_report(design, out, force: bool = False, slice: bool = False, qui
         stages.close()
         raise
     stages.done()
+    return m
+
+
+def report_written(m: dict, out) -> int:
+    """Print what an export wrote (files, parts, checks, open gaps); the exit status (see export_and_report)."""
     c = m["checks"]
     n_files = len(m["files"]) + 1          # + the manifest itself
     printed = sum(1 for p in m["parts"] if p.get("file"))

@@ -94,14 +94,15 @@ def _first_buildable(design_of, res, accept, prof) -> D.HandDesign:
     """The repair step: the best of the GA's ranked members (best first) that ``accept`` takes.
 
     ``accept(design) -> None | str`` is the parts stage's own test (why it cannot build the design, or None);
-    the design returned records which member it is and why the better ones were refused."""
+    each design it is given is the one returned, its ``optimizer.buildable`` recording its rank and why the
+    better ones were refused (``accept.label``, else its name, says who judged)."""
     refused = []
+    by = getattr(accept, "label", None) or f"{accept.__module__}.{accept.__qualname__}"
     for rank, (u, j) in enumerate(zip(res.ranked, res.ranked_j)):
-        design = design_of(u)
+        design = design_of(u, {"buildable": {"checked_by": by, "rank": rank, "refused": list(refused)}})
         why = accept(design)
         if why is None:
-            return design_of(u, {"buildable": {"checked_by": f"{accept.__module__}.{accept.__qualname__}", "rank": rank,
-                                               "refused": refused}})
+            return design
         refused.append({"rank": rank, "J": round(float(j), 3), "reason": cut(" ".join(str(why).split()), 400)})
     raise InputError("design", prof.name, f"none of the GA's {len(refused)} best distinct designs can be built: "
                      + "; ".join(f"#{r['rank']} {r['reason']}" for r in refused[:3]))

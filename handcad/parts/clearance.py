@@ -208,3 +208,57 @@ def thumb_manifold(bands, segments: int = 180) -> manifold3d.Manifold:
         m = manifold3d.Manifold.revolve(cs, n, span)
         ms.append(m.rotate((0.0, 0.0, start)) if span < 360.0 else m)
     return manifold3d.Manifold.batch_boolean(ms, manifold3d.OpType.Add)
+
+
+
+def _winding(P, q) -> np.ndarray:
+    """Winding numbers of the polygon P (n, 2), closed implicitly, about the points q (m, 2)."""
+    a, b = P, np.roll(P, -1, axis=0)
+    ay, by = a[None, :, 1], b[None, :, 1]
+    cross = (b[None, :, 0] - a[None, :, 0]) * (q[:, None, 1] - ay) - (q[:, None, 0] - a[None, :, 0]) * (by - ay)
+    up = (ay <= q[:, None, 1]) & (by > q[:, None, 1]) & (cross > 0)
+    down = (ay > q[:, None, 1]) & (by <= q[:, None, 1]) & (cross < 0)
+    return up.sum(1) - down.sum(1)
+
+
+def _edge_distance(P, q) -> np.ndarray:
+    """Distance of each point q (m, 2) to the nearest edge of the polygon P (n, 2)."""
+    a, b = P[None], np.roll(P, -1, axis=0)[None]
+    ab = b - a
+    t = np.clip(np.sum((q[:, None] - a) * ab, axis=2) / np.maximum(np.sum(ab * ab, axis=2), 1e-300), 0.0, 1.0)
+    return np.linalg.norm(q[:, None] - (a + t[..., None] * ab), axis=2).min(1)
+
+
+def inside_thumb(bands, pts, segments: int = 180) -> np.ndarray:
+    """Which world points lie surely inside :func:`thumb_manifold` (bands, segments): a cheap, exact-safe
+    test (numpy) that spares a boolean where a cable runs through the thumb's region.
+
+    A point at radius r and azimuth phi lies in a band's faceted revolve iff (r cos(phi - phi_mid), z) lies in
+    the band's section (phi_mid the middle of its facet: the section was pushed out by the sagitta, so a chord
+    at the facet's middle is the section's own edge). It is taken as inside when (r, z) is in the section
+    (winding > 0: manifold3d's Positive fill), farther from every edge than r (1 - cos(facet / 2)) plus a hair,
+    and inside the band's azimuth span."""
+    pts = np.atleast_2d(np.asarray(pts, float))
+    r, z = np.hypot(pts[:, 0], pts[:, 1]), pts[:, 2]
+    az = np.degrees(np.arctan2(pts[:, 1], pts[:, 0]))
+    out = np.zeros(len(pts), bool)
+    for polys, start, span in bands:
+        n = max(8, int(math.ceil(segments * span / 360.0)))
+        half = math.pi / segments if span >= 360.0 else math.radians(span / n) / 2
+        if span >= 360.0:
+            within = ~out
+        else:
+            rel = np.mod(az - start, 360.0)
+            within = ~out & (rel > 1e-6) & (rel < span - 1e-6)
+        if not within.any():
+            continue
+        q = np.column_stack([r, z])[within]
+        wind = np.zeros(len(q), int)
+        dist = np.full(len(q), np.inf)
+        for P in polys:
+            P = np.asarray(P, float)
+            wind += _winding(P, q)
+            dist = np.minimum(dist, _edge_distance(P, q))
+        ok = (wind > 0) & (dist > q[:, 0] * (1.0 - math.cos(half)) + 1e-6)
+        out[np.flatnonzero(within)[ok]] = True
+    return out

@@ -15,6 +15,7 @@ import numpy as np
 
 from handcad.core.mesh import segment_manifold
 from handcad.core.partset import ENTRY_MIN_ANGLE_DEG
+from handcad.parts import clearance as cl
 from handcad.parts import routing as rt
 from handcad.parts.geometry import cylinder
 from handcad.parts.palm.layout import meets
@@ -47,6 +48,18 @@ def cable_manifold(a, b, r):
     a, b = np.asarray(a, float), np.asarray(b, float)
     u = (b - a) / np.linalg.norm(b - a)
     return segment_manifold(a + r * u, b - r * u, r, 16)
+
+
+AXIS_STEP_MM = 0.5        # spacing of the points on a cable's axis tested against the thumb's region
+
+
+def cable_axis_points(a, b, r):
+    """Points along the axis of :func:`cable_manifold` (a, b, r), ``AXIS_STEP_MM`` apart, both ends included."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    u = (b - a) / np.linalg.norm(b - a)
+    p, q = a + r * u, b - r * u
+    n = max(2, int(np.ceil(np.linalg.norm(q - p) / AXIS_STEP_MM)) + 1)
+    return p + np.linspace(0.0, 1.0, n)[:, None] * (q - p)
 
 
 def thumb_entry(pp, x, y):
@@ -115,7 +128,12 @@ def _mouth_clear(pp, r: _Rise, z):
         tb = tube_box(pp, x, y, z)
         if any(rt.seg_hits(a, b, [tb], pp.grow) for a, b in r.runs) or meets(tb, [pp.thumb_m], 0.0):
             return rt.STOP
-    return r.thumb or (cable_manifold((x, y, z), r.target, pp.r_cab) ^ pp.thumb_m).is_empty()
+    if r.thumb:
+        return True
+    # a point of the cable's axis surely inside the thumb's region: it meets it (spares the boolean)
+    if cl.inside_thumb(pp.bands, cable_axis_points((x, y, z), r.target, pp.r_cab)).any():
+        return False
+    return (cable_manifold((x, y, z), r.target, pp.r_cab) ^ pp.thumb_m).is_empty()
 
 
 def palm_routes(pp) -> Routes:
