@@ -6,13 +6,14 @@ import time
 from handcad.design import schema as D
 from handcad.design.profile import load_profile
 from handcad.optimize.run import optimize
+from handcad.parts.buildable import refusal
 from handcad.parts import build_parts
 
 REPEAT = 5
 
 
 def main():
-    designs = {"paper": D.paper_design(), "child": optimize(load_profile("child"), seed=0)}
+    designs = {"paper": D.paper_design(), "child": optimize(load_profile("child"), seed=0, accept=refusal)}
     for name, d in designs.items():
         parts = build_parts(d)                      # warm-up
         ts = []

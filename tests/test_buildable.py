@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from handcad.core.errors import InputError
+from handcad.design import schema as D
 from handcad.design.profile import from_measurements, load_profile
 from handcad.optimize.ga import GASettings, _ranked, ga
 from handcad.optimize.run import optimize
@@ -99,10 +100,11 @@ def test_a_design_whose_export_is_refused_gives_way_to_the_next(monkeypatch):
         if len(seen) == 1:
             rep = Report()
             rep.add("wall_thickness", ("palm_lower",), False, 0.002, 0.8, "mm")
-            raise ChecksFailed(rep, "out/x: not written, ")
+            raise ChecksFailed(rep, "/some/machine/out/x: not written, ")
         return {"published": design.objective["J"]}
     accept = export_accept(export)
     d = optimize(load_profile("adult"), seed=0, budget_scale=0.1, accept=accept)
     b = d.optimizer["buildable"]
     assert len(seen) == 2 and d is seen[1] and accept.manifest == {"published": d.objective["J"]}
     assert b["rank"] == 1 and "wall_thickness palm_lower: 0.002" in b["refused"][-1]["reason"]
+    assert "/some/machine" not in D.dumps(d)          # opt.json does not depend on the output folder

@@ -65,9 +65,32 @@ def test_wide_rails_are_narrowed_to_the_target():
 def test_a_narrow_strip_keeps_the_base_joint_softer(width, kind):
     """A 1.2 mm strip (10.6 mm finger) keeps one central PET bridge; a 2.8 mm one (12.2 mm finger) two narrowed
     rails: both at the target 0.55, measured on the meshes. Two full 0.8 mm rails gave 0.72 and 0.63."""
-    model = _index_model(PartParams(finger_width=width))
+    params = PartParams(finger_width=width)
+    model = _index_model(params)
     pet = model.parts["index_pet"].meta
     assert pet["base_relief_kind"] == kind and pet["base_joint_width_mm"] < 1.6
     rep = parts_stiffness_checks(model, Limits())
     ratio = _rows(rep, "stiffness_ratio")["index"]
     assert ratio.ok and ratio.figure == pytest.approx(0.55, abs=0.01)
+
+
+
+@pytest.mark.parametrize("width", [10.6, 12.2, 14.0])
+def test_the_pet_outline_is_the_cut_sheet(width):
+    """What the laser cuts (the outline, even-odd rings) is the sheet the check measured: a valid polygon whose
+    area x thickness is the PET mesh's volume, and no notch or window narrower than a few kerfs."""
+    from shapely.geometry import Polygon
+
+    from handcad.parts.finger import PET_WINDOW_MIN
+
+    params, hw = PartParams(finger_width=width), load_hardware()
+    design = D.paper_design()
+    g = finger_geometries(design, params, hw)["index"]
+    pet = next(p for p in build_finger(design, "index", g, params, hw) if p.family == "pet_insert")
+    rings = [Polygon(r) for r in pet.outline]
+    sheet = rings[0].difference(rings[1]) if len(rings) == 2 else rings[0]
+    assert all(r.is_valid for r in rings) and sheet.is_valid
+    mesh = tessellate(pet.shape)
+    assert sheet.area * g.pet_thickness == pytest.approx(abs(mesh.volume), rel=1e-3)
+    cut_w = g.strip_width - pet.meta["base_joint_width_mm"]
+    assert cut_w >= PET_WINDOW_MIN - 1e-9

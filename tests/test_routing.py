@@ -70,8 +70,10 @@ def test_fleet_limit_matches_the_pulley_mesh():
 
 def test_inside_thumb_never_says_inside_where_the_manifold_is_not():
     """The cheap test that spares the wrist-bay router a boolean per cable (clearance.inside_thumb) must be
-    safe: a point it calls inside is inside thumb_manifold. Random points over the region's box, adult and
-    child; it finds most of the inside (the region fills about 0.3 of its box)."""
+    safe: a point it calls inside is inside thumb_manifold. Random points over the region's box of the paper
+    design's thumb (it finds most of the inside: the region fills about 0.3 of its box), then points just
+    inside each section edge at the facets' vertex azimuths, where the faceted revolve departs most from the
+    section (without the facet margin, some of these are called inside and are not)."""
     import manifold3d
     import numpy as np
 
@@ -92,3 +94,20 @@ def test_inside_thumb_never_says_inside_where_the_manifold_is_not():
     cube = manifold3d.Manifold.cube((0.002, 0.002, 0.002))
     assert all((cube.translate(tuple(p - 0.001)) ^ m).volume() > 0.9 * 8e-9 for p in P[ins])
     assert ins.mean() > 0.8 * m.volume() / np.prod(hi - lo)
+    near = []
+    for polys, start, span in bands:
+        n = max(8, int(np.ceil(180 * span / 360.0)))
+        for P in polys:
+            P = np.asarray(P, float)
+            for a, b in zip(P, np.roll(P, -1, axis=0)):
+                mid, t = (a + b) / 2, (b - a) / np.linalg.norm(b - a)
+                for side in (-1.0, 1.0):
+                    for eps in (0.002, 0.005, 0.01, 0.02):
+                        r, z = mid + side * eps * np.array([-t[1], t[0]])
+                        for k in (1, n // 2, n - 1):
+                            phi = np.radians(start + k * span / n)
+                            near.append((r * np.cos(phi), r * np.sin(phi), z))
+    near = np.array(near)
+    said = cl.inside_thumb(bands, near)
+    assert said.any()
+    assert all((cube.translate(tuple(p - 0.001)) ^ m).volume() > 0.9 * 8e-9 for p in near[said])

@@ -10,7 +10,6 @@ from handcad.check.geometry import aabb
 from handcad.check.model import Model
 from handcad.core.errors import HandcadError
 from handcad.core.mesh import matrix3x4
-from handcad.design.poses import lerp_pose  # noqa: F401  (the checks' name for it)
 
 
 def thumb_pose(pose, abduction, flexion):

@@ -40,7 +40,8 @@ def cmd_parts(args) -> int:
     prepare_out(args.out)                                  # before minutes of optimizing
     callback, finish = optimize_progress(not args.quiet)
     exporting = export_accept(lambda d: export_set_staged(d, args.out, force=args.force, slice=args.slice,
-                                                          quiet=args.quiet))
+                                                          quiet=args.quiet),
+                              **({"label": "handcad.parts.buildable.refusal (export forced)"} if args.force else {}))
     accept, finished = after_optimizing(exporting, finish, quiet=args.quiet)
     design = design_for_user(args.user, args.seed, args.redo, Path(args.out), progress=callback, note=_note,
                              accept=accept)

@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from handcad.check.report import ChecksFailed
+from handcad.core.errors import HandcadError
 
 
 def export_accept(export, label: str = "handcad.parts.buildable.refusal, then the export's checks"):
@@ -22,7 +23,9 @@ def export_accept(export, label: str = "handcad.parts.buildable.refusal, then th
         if why is None:
             try:
                 accept.manifest = export(design)
-            except ChecksFailed as err:
+            except ChecksFailed as err:           # the reason without the folder: opt.json must not depend on it
+                why = str(ChecksFailed(err.report))
+            except HandcadError as err:           # the build refused the design in a way the layout does not model
                 why = str(err)
         return why
     accept.label, accept.manifest = label, None

@@ -220,6 +220,8 @@ def export_set(design, out_dir: Path, *, force: bool = False, parts=None, checks
             manifest["assembly"] = jsonable(assembly.assembly_record(parts, design))
         stage("check")
         report = _check(tmp, manifest, meshes, limits, poses, checks, motion)
+        if not report.ok and not force:       # refused: no slicing, no writers (the repair step may try another)
+            raise ChecksFailed(report, where=f"{out_dir}: not written, ")
         ctx = ExportContext(design=design, parts=parts, meshes=meshes, report=report, manifest=manifest, folder=tmp)
         if slice:
             stage("slice")

@@ -15,7 +15,7 @@ from functools import partial
 
 import numpy as np
 
-from handcad.core.errors import InputError
+from handcad.core.errors import HandcadError
 from handcad.core.tolerances import TOLERANCES
 
 CLOSING_MARGIN = 0.5     # closing_refusal refuses at this x the check's collision tolerance: its meshes are the
@@ -42,7 +42,7 @@ def refusal(design, params=None, hw=None) -> str | None:
         if pp.place is None:
             plan_bay(pp.radii, hw, params, pp.foot, pp.z_bot, pp.ab, pp.r_notch, pp.r_hole, pp.r_tube,
                      partial(bay_router, pp))
-    except InputError as err:
+    except HandcadError as err:
         return str(err)
     return None
 
@@ -57,6 +57,8 @@ def closing_refusal(design, geoms, params, hw) -> str | None:
     :func:`handcad.design.poses.allowed_touch`) overlapping by more than ``CLOSING_MARGIN`` x the collision
     tolerance at any step refuse the design.
     """
+    import manifold3d
+
     from handcad.core.mesh import matrix3x4, to_manifold
     from handcad.design.poses import Pose, allowed_touch, body_transforms, closing_sweep
     from handcad.parts import finger, thumb
@@ -66,6 +68,9 @@ def closing_refusal(design, geoms, params, hw) -> str | None:
               if p.family == "finger_shell"]
     thumbs = [p for p in thumb.build_thumb(design, params, hw) if p.body in ("thumb_link1", "thumb_link2")]
     man = {p.name: to_manifold(tessellate(p.shape)) for p in shells + thumbs}
+    bad = [n for n, m in man.items() if m.status() != manifold3d.Error.NoError or m.is_empty()]
+    if bad:
+        return f"{', '.join(sorted(bad))}: not one closed mesh (the closing sweep cannot be measured)"
     limit = CLOSING_MARGIN * TOLERANCES.collision_mm3
     worst = (0.0, "", "", "")
     for label, pose in closing_sweep(Pose.open(design), Pose.closed(design)):

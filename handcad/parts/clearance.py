@@ -229,6 +229,9 @@ def _edge_distance(P, q) -> np.ndarray:
     return np.linalg.norm(q[:, None] - (a + t[..., None] * ab), axis=2).min(1)
 
 
+INSIDE_HAIR_MM = 1e-3     # inside_thumb's extra margin: a point it calls inside is inside by a measurable volume
+
+
 def inside_thumb(bands, pts, segments: int = 180) -> np.ndarray:
     """Which world points lie surely inside :func:`thumb_manifold` (bands, segments): a cheap, exact-safe
     test (numpy) that spares a boolean where a cable runs through the thumb's region.
@@ -236,7 +239,7 @@ def inside_thumb(bands, pts, segments: int = 180) -> np.ndarray:
     A point at radius r and azimuth phi lies in a band's faceted revolve iff (r cos(phi - phi_mid), z) lies in
     the band's section (phi_mid the middle of its facet: the section was pushed out by the sagitta, so a chord
     at the facet's middle is the section's own edge). It is taken as inside when (r, z) is in the section
-    (winding > 0: manifold3d's Positive fill), farther from every edge than r (1 - cos(facet / 2)) plus a hair,
+    (winding > 0: manifold3d's Positive fill), farther from every edge than r (1 - cos(facet / 2)) plus ``INSIDE_HAIR_MM``,
     and inside the band's azimuth span."""
     pts = np.atleast_2d(np.asarray(pts, float))
     r, z = np.hypot(pts[:, 0], pts[:, 1]), pts[:, 2]
@@ -259,6 +262,6 @@ def inside_thumb(bands, pts, segments: int = 180) -> np.ndarray:
             P = np.asarray(P, float)
             wind += _winding(P, q)
             dist = np.minimum(dist, _edge_distance(P, q))
-        ok = (wind > 0) & (dist > q[:, 0] * (1.0 - math.cos(half)) + 1e-6)
+        ok = (wind > 0) & (dist > q[:, 0] * (1.0 - math.cos(half)) + INSIDE_HAIR_MM)
         out[np.flatnonzero(within)[ok]] = True
     return out

@@ -184,10 +184,11 @@ def pet_relief(g: LinkGeom, params, materials=None):
                (params.base_stiffness_ratio_target * k_distal - float(tpu(base_tpu))) / pet_per_mm)
     if keep >= w:
         return None
+    keep = min(keep, w - PET_WINDOW_MIN)       # a relief is cut at least a few kerfs wide (more relief, softer)
     if keep < PET_KEEP_MIN:
         raise InputError("params.base_stiffness_ratio_target", params.base_stiffness_ratio_target,
                          f"leaves {max(keep, 0.0):.2f} mm of PET across the base joint of a {w:.2f} mm strip; "
-                         f"needs >= {PET_KEEP_MIN} mm (raise the target or params.base_joint_section_ratio lower)")
+                         f"needs >= {PET_KEEP_MIN} mm (raise the target or lower params.base_joint_section_ratio)")
     kind = "rails" if w - keep >= PET_WINDOW_MIN and keep / 2 >= PET_KEEP_MIN else "bridge"
     return (-gap / 2, gap / 2, kind, keep)
 
