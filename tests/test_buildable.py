@@ -108,3 +108,27 @@ def test_a_design_whose_export_is_refused_gives_way_to_the_next(monkeypatch):
     assert len(seen) == 2 and d is seen[1] and accept.manifest == {"published": d.objective["J"]}
     assert b["rank"] == 1 and "wall_thickness palm_lower: 0.002" in b["refused"][-1]["reason"]
     assert "/some/machine" not in D.dumps(d)          # opt.json does not depend on the output folder
+
+
+def test_a_reused_design_whose_checks_fail_points_to_redo(tmp_path, monkeypatch, capsys):
+    """make parts with an OUT/opt.json of the same profile and seed exports it as it is (no repair step): when
+    its checks fail, the run says that --redo optimizes again and repairs, and exits 1 (ChecksFailed)."""
+    from argparse import Namespace
+
+    from handcad.check.report import ChecksFailed, Report
+    from handcad.cli import parts as cli_parts
+
+    out = tmp_path / "child"
+    out.mkdir()
+    D.save(optimize(load_profile("child"), seed=0, budget_scale=0.1), out / "opt.json")
+
+    def refused(*a, **k):
+        rep = Report()
+        rep.add("wall_thickness", ("palm_lower",), False, 0.002, 0.8, "mm")
+        raise ChecksFailed(rep)
+    monkeypatch.setattr(cli_parts, "export_set_staged", refused)
+    args = Namespace(user="child", seed=0, redo=False, out=str(out), force=False, slice=False, quiet=True)
+    with pytest.raises(ChecksFailed) as err:
+        cli_parts.cmd_parts(args)
+    assert err.value.exit_code == 1
+    assert "was reused as it is; --redo" in capsys.readouterr().err

@@ -136,7 +136,8 @@ def test_same_seed_byte_identical_across_processes(tmp_path):
     assert a.read_bytes() == b.read_bytes()
     d = D.load(a)
     assert d.profile.name == "child" and d.optimizer["seed"] == 3
-    r = run("optimize", "--user", "child", "--seed", "4", "--budget-scale", "0.2", "-o", str(b))
+    # seed 7: its best member builds (seed 4's five best do not, which costs a minute of repair)
+    r = run("optimize", "--user", "child", "--seed", "7", "--budget-scale", "0.2", "-o", str(b))
     assert a.read_bytes() != b.read_bytes()
 
 

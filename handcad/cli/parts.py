@@ -46,7 +46,15 @@ def cmd_parts(args) -> int:
     design = design_for_user(args.user, args.seed, args.redo, Path(args.out), progress=callback, note=_note,
                              accept=accept)
     finished()
-    m = exporting.manifest or export_set_staged(design, args.out, force=args.force, slice=args.slice, quiet=args.quiet)
+    m = exporting.manifest
+    if m is None:                                          # OUT/opt.json was reused: exported as it is
+        from handcad.check.report import ChecksFailed
+        try:
+            m = export_set_staged(design, args.out, force=args.force, slice=args.slice, quiet=args.quiet)
+        except ChecksFailed:
+            _note(f"{Path(args.out) / 'opt.json'} was reused as it is; --redo (make parts REDO=1) optimizes again "
+                  "and publishes the GA's best design whose checks pass")
+            raise
     return report_written(m, args.out)
 
 
