@@ -38,7 +38,7 @@ venv: $(STAMP) ## create .venv and install handcad with its test tools
 parts: $(STAMP) ## optimize (or reuse) and export the part set: make parts [USER=child] [REDO=1] [SLICE=1]
 	$(PY) -m handcad parts --user $(PROFILE) --seed $(SEED) $(if $(filter 1,$(REDO)),--redo,) $(if $(filter 1,$(SLICE)),--slice,) --out out/$(PROFILE)
 
-test: $(STAMP) ## run the test suite on every core (pytest-xdist; about 10 minutes on a 2-core machine, the venv included)
+test: $(STAMP) ## run the test suite on every core (pytest-xdist; about 11 minutes on a 2-core machine, the venv included)
 	$(PY) -m pytest -q -n auto --dist worksteal
 
 bench: $(STAMP) ## run the benchmarks and print their figures
