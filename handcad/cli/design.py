@@ -97,6 +97,8 @@ def after_optimizing(accept, finish, quiet: bool = False):
     """``(accept', finished)``: the repair step's ``accept`` (see :func:`handcad.optimize.run.optimize`) run
     after the optimizer's stage line (``finish``), each refused design said on stderr (unless ``quiet``);
     ``finished()`` ends the stage if ``accept'`` was never called."""
+    from handcad.optimize.run import judge_of
+
     state = {"done": False}
 
     def end():
@@ -112,7 +114,7 @@ def after_optimizing(accept, finish, quiet: bool = False):
             print(f"handcad: note: the GA's design #{b['rank']} (J = {design.objective['J']:,.0f} mm^2) cannot be "
                   f"built ({why}); trying its next best", file=sys.stderr)
         return why
-    wrapped.label = getattr(accept, "label", None) or f"{accept.__module__}.{accept.__qualname__}"
+    wrapped.label = judge_of(accept)
     return wrapped, end
 
 

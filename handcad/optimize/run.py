@@ -90,6 +90,11 @@ def optimize(prof: P.Profile, seed: int = 0, budget_scale: float = 1.0, progress
     return _first_buildable(design_of, res, accept, prof)
 
 
+def judge_of(accept) -> str:
+    """Who judged a design (``optimizer.buildable.checked_by``): ``accept.label``, else its name."""
+    return getattr(accept, "label", None) or f"{accept.__module__}.{accept.__qualname__}"
+
+
 def _first_buildable(design_of, res, accept, prof) -> D.HandDesign:
     """The repair step: the best of the GA's ranked members (best first) that ``accept`` takes.
 
@@ -97,7 +102,7 @@ def _first_buildable(design_of, res, accept, prof) -> D.HandDesign:
     each design it is given is the one returned, its ``optimizer.buildable`` recording its rank and why the
     better ones were refused (``accept.label``, else its name, says who judged)."""
     refused = []
-    by = getattr(accept, "label", None) or f"{accept.__module__}.{accept.__qualname__}"
+    by = judge_of(accept)
     for rank, (u, j) in enumerate(zip(res.ranked, res.ranked_j)):
         design = design_of(u, {"buildable": {"checked_by": by, "rank": rank, "refused": list(refused)}})
         why = accept(design)

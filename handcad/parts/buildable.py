@@ -62,6 +62,7 @@ def closing_refusal(design, geoms, params, hw) -> str | None:
     from handcad.core.mesh import matrix3x4, to_manifold
     from handcad.design.poses import Pose, allowed_touch, body_transforms, closing_sweep
     from handcad.parts import finger, thumb
+    from handcad.parts.palm.layout import boxes_overlap
     from handcad.parts.tessellate import tessellate
 
     shells = [p for f, g in geoms.items() for p in finger.build_finger(design, f, g, params, hw)
@@ -81,7 +82,7 @@ def closing_refusal(design, geoms, params, hw) -> str | None:
             for b in shells:
                 if allowed_touch(a.body, b.body):
                     continue
-                if np.any(box[a.name][0] > box[b.name][1]) or np.any(box[b.name][0] > box[a.name][1]):
+                if not boxes_overlap(box[a.name], box[b.name], 0.0):
                     continue
                 vol = float((moved[a.name] ^ moved[b.name]).volume())
                 if vol > worst[0]:
