@@ -16,14 +16,15 @@ def _csv(path, text):
 def test_rows_are_validated_one_by_one(tmp_path):
     rows = read_rows(_csv(tmp_path / "h.csv", "name,hand_length_mm,hand_breadth_mm,seed,side\n"
                           "anna,189,84,,\n2x,189,84,0,right\nbig,300,130,0,\nanna,189,84,1,\n"
-                          "lefty,189,84,0,left\nodd,abc,84,0,\nneg,189,84,-1,\n\nwide,189,84,0,right,extra\n"))
+                          "lefty,189,84,0,Left\nodd,abc,84,0,\nneg,189,84,-1,\n\nwide,189,84,0,right,extra\nup,189,84,0,up\n"))
     by = {r.line: r for r in rows}
     assert by[2].inputs == {"name": "anna", "hand_length_mm": 189.0, "hand_breadth_mm": 84.0, "seed": 0,
                             "side": "right", "budget_scale": 1.0}
     assert "name = '2x': must start with a letter" in by[3].error
     assert by[4].error.startswith("hand_length_mm = 300.0: outside the supported range 120..220 mm")
     assert "already used on line 2" in by[5].error
-    assert "side = 'left'" in by[6].error and "seed = '-1'" in by[8].error
+    assert by[6].inputs["side"] == "left" and not by[6].error             # a left hand (case ignored)
+    assert "seed = '-1'" in by[8].error and "side = 'up': must be one of right, left" in by[11].error
     assert "hand_length_mm = 'abc'" in by[7].error
     assert "fields = 6: must be 5" in by[10].error
     assert 9 not in by                                      # a blank line is no row

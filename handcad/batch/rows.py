@@ -15,12 +15,10 @@ from dataclasses import dataclass
 
 from handcad.core.errors import HandcadError, InputError, cut
 from handcad.core.fileio import read_text
+from handcad.core.frames import SIDES
 
 REQUIRED = ("name", "hand_length_mm", "hand_breadth_mm")
 OPTIONAL = ("seed", "side")
-# Hook for handed designs: when handcad.design.schema has a ``side``, add "left" here and pass
-# ``inputs["side"]`` on to the design in handcad.batch.task.run_row.
-SIDES = ("right",)
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_-]{0,63}$")
 MAX_ROWS = 10_000
 
@@ -64,7 +62,7 @@ def parse_row(line: int, rec: dict, budget_scale: float) -> Row:
         breadth = _float("hand_breadth_mm", (rec.get("hand_breadth_mm") or "").strip())
         side = (rec.get("side") or "").strip().lower() or "right"
         if side not in SIDES:
-            raise InputError("side", side, f"must be one of {', '.join(SIDES)} (left hands are not built yet)")
+            raise InputError("side", side, f"must be one of {', '.join(SIDES)}")
         seed = _seed((rec.get("seed") or "").strip())
         from_measurements(length, breadth, name=name)          # the supported range, before any work
     except HandcadError as err:

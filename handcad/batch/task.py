@@ -81,7 +81,7 @@ def run_row(inputs: dict, folder: str) -> dict:
 
         prof = from_measurements(inputs["hand_length_mm"], inputs["hand_breadth_mm"], name=inputs["name"])
         # the repair step: the first ranked design the layout takes and whose export passes every check
-        optimize(prof, seed=inputs["seed"], budget_scale=inputs["budget_scale"],
+        optimize(prof, seed=inputs["seed"], budget_scale=inputs["budget_scale"], side=inputs.get("side", "right"),
                  accept=export_first_buildable(Path(folder), writers=DEFAULT_WRITERS + (batch_writer(inputs),)))
         figures = json.loads((Path(folder) / INPUTS_FILE).read_text(encoding="utf-8"))["summary"]
         out.update(status="ok", **{k: figures.get(k) for k in FIGURES})

@@ -1,5 +1,6 @@
 """What the checks read: a part set's folder (manifest, opt.json, STLs, hand.glb) as a :class:`Model` of
-:class:`PartGeom` meshes in world coordinates at the open pose."""
+:class:`PartGeom` meshes in world coordinates at the open pose, in the right hand's frame (a left hand's
+files are mirrored back, :mod:`handcad.core.frames`; ``mesh_print`` stays the file)."""
 from __future__ import annotations
 
 import json
@@ -10,6 +11,7 @@ import numpy as np
 
 from handcad.core.catalogue import printer_profile
 from handcad.core.errors import InputError
+from handcad.core.frames import side_matrix, sided
 from handcad.check.record import ABSENT
 from handcad.core.mesh import read_stl, to_manifold, transformed
 from handcad.design import schema as D
@@ -86,6 +88,9 @@ def load_model(folder: Path, manifest: dict) -> Model:
             if p["name"] not in glb:
                 continue
             g.mesh_world = glb[p["name"]]
+        if design.side != "right":         # a left hand's files, read back into the right hand's frame
+            g.mesh_world = transformed(g.mesh_world, side_matrix(design.side))
+            g.print_transform = sided(T, design.side)
         parts[g.name] = g
     contacts = {tuple(sorted((c["a"], c["b"]))): (float(c["min_mm"]), float(c["max_mm"]))
                 for c in manifest.get("contacts", [])}

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import sys
 
+from handcad.core.frames import SIDES
 from handcad.core.options import SEED, number
 
 MEASURING = ("hand length: from the wrist crease (the most distal one, palm side) to the tip of the middle "
@@ -32,6 +33,8 @@ def register(subparsers) -> None:
     o.add_argument("--seed", type=SEED, default=0, help="random seed, 0..4294967295 (default 0)")
     o.add_argument("--budget-scale", type=number(), default=1.0,
                    help="multiply the paper's iteration budgets (N) by this, default 1")
+    o.add_argument("--side", choices=SIDES, default="right",
+                   help="the hand: right (default) or left (the mirror image; the same numbers)")
     o.add_argument("-o", "--output", required=True, help="design file to write (opt.json)")
     o.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     o.set_defaults(func=cmd_optimize)
@@ -87,7 +90,8 @@ def cmd_optimize(args) -> int:
     prof = resolve_profile(args.user, args.hand_length, args.hand_breadth)
     callback, finish = optimize_progress(not args.quiet)
     accept, finished = after_optimizing(refusal, finish, quiet=args.quiet)
-    design = optimize(prof, seed=args.seed, budget_scale=args.budget_scale, progress=callback, accept=accept)
+    design = optimize(prof, seed=args.seed, budget_scale=args.budget_scale, progress=callback, accept=accept,
+                      side=args.side)
     finished()
     D.save(design, args.output)
     return 0

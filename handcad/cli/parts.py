@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 from handcad.cli.design import after_optimizing, design_arg, optimize_progress
+from handcad.core.frames import SIDES
 from handcad.core.options import SEED
 
 
@@ -12,6 +13,8 @@ def register(subparsers) -> None:
     m = subparsers.add_parser("parts", help="optimize (or reuse) and export a user's part set (make parts)")
     m.add_argument("--user", default="adult", help="profile name, default adult (handcad profiles lists them)")
     m.add_argument("--seed", type=SEED, default=0, help="random seed of the optimization (default 0)")
+    m.add_argument("--side", choices=SIDES, default="right",
+                   help="the hand to build: right (default) or left, its mirror image")
     m.add_argument("--redo", action="store_true", help="optimize again even if OUT/opt.json exists")
     m.add_argument("--out", required=True, help="the export folder to write, e.g. out/adult")
     m.add_argument("--force", action="store_true", help="publish even if checks fail")
@@ -21,6 +24,8 @@ def register(subparsers) -> None:
 
     x = subparsers.add_parser("export", help="build, check and write the part set of a design")
     x.add_argument("--params", required=True, help="'paper' or a design file, e.g. out/adult/opt.json")
+    x.add_argument("--side", choices=SIDES, default=None,
+                   help="build this side (right or left, the mirror image); default the design file's own")
     x.add_argument("--out", required=True, help="the export folder to write (replaced only if every check passes)")
     x.add_argument("--force", action="store_true", help="publish even if checks fail")
     x.add_argument("--slice", action="store_true", help="also slice every STL with PrusaSlicer (grams, time)")
@@ -44,7 +49,7 @@ def cmd_parts(args) -> int:
                               **({"label": "handcad.parts.buildable.refusal (export forced)"} if args.force else {}))
     accept, finished = after_optimizing(exporting, finish, quiet=args.quiet)
     design = design_for_user(args.user, args.seed, args.redo, Path(args.out), progress=callback, note=_note,
-                             accept=accept)
+                             accept=accept, side=args.side)
     finished()
     m = exporting.manifest
     if m is None:                                          # OUT/opt.json was reused: exported as it is
@@ -68,6 +73,8 @@ def cmd_export(args) -> int:
         pr = D.load(Path(args.params)).profile
         check_supported(pr.hand_length_mm, pr.hand_breadth_mm, source=args.params, prefix="profile.")
     design = design_arg(args.params)
+    if args.side is not None:
+        design = design.with_(side=args.side)
     return export_and_report(design, args.out, force=args.force, slice=args.slice, quiet=args.quiet)
 
 

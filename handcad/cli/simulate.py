@@ -7,8 +7,9 @@ from __future__ import annotations
 def register(subparsers) -> None:
     c = subparsers.add_parser("simulate", help="the paper's grasp experiments in MuJoCo on an export folder")
     c.add_argument("dir", metavar="DIR", help="an export folder (holds manifest.json)")
-    c.add_argument("--side", choices=("right", "left"), default="right",
-                   help="simulate the hand as built (right) or its mirror image x -> -x (left)")
+    c.add_argument("--side", choices=("right", "left"), default=None,
+                   help="simulate this side: default the folder's own (its opt.json); the other side is the "
+                        "mirror image x -> -x")
     c.add_argument("--quick", action="store_true", help="the short protocol (make test's): fewer bisection steps")
     c.add_argument("--model-only", action="store_true", help="write sim/hand.xml and check it compiles, no trials")
     c.add_argument("--objects", default=None, help="comma-separated Table IV object names (default: all)")

@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 from handcad.core.errors import InputError
+from handcad.core.frames import SIDES
 from handcad.core.fileio import json_text, write_text_atomic
 from handcad.core.units import CM
 from handcad.design.profile import FINGERS, JointRanges, PinkyPlacement
@@ -79,6 +80,7 @@ class HandDesign:
     profile: ProfileRef
     optimizer: dict | None = None   # name, seed, budgets, settings
     objective: dict | None = None   # values reached: J, l_int, d_max_obj
+    side: str = "right"             # right or left: a left hand is the right one mirrored x -> -x (core.frames)
 
     def with_(self, **changes) -> "HandDesign":
         return replace(self, **changes)
@@ -187,7 +189,7 @@ _ORIENT = (-90.0, 90.0, "an angle in degrees")
 _THUMB_ANG = (-180.0, 180.0, "an angle in degrees")
 
 TOP_KEYS = {"schema", "name", "fingers", "arc", "orientation", "thumb", "pinky", "joint_ranges",
-            "profile", "optimizer", "objective"}
+            "profile", "optimizer", "objective", "side"}
 
 
 def from_dict(data: object, source: str | None = None) -> HandDesign:
@@ -250,9 +252,12 @@ def from_dict(data: object, source: str | None = None) -> HandDesign:
     for key in ("optimizer", "objective"):
         if data.get(key) is not None and not isinstance(data[key], dict):
             raise InputError(key, data[key], "must be an object or null", src)
+    side = data.get("side", "right")           # files written before handed designs are right hands
+    if side not in SIDES:
+        raise InputError("side", side, f"must be one of {', '.join(SIDES)}", src)
     return HandDesign(name=name, fingers=fingers, arc=arc, orientation=orientation, thumb=thumb,
                       pinky=pinky, joint_ranges=JointRanges(**ranges), profile=profile,
-                      optimizer=data.get("optimizer"), objective=data.get("objective"))
+                      optimizer=data.get("optimizer"), objective=data.get("objective"), side=side)
 
 
 # --- the paper's design -----------------------------------------------------

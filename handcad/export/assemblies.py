@@ -37,6 +37,9 @@ def write_step(path: Path, parts, design, assembly) -> None:
     import cadquery as cq
 
     assy = None
+    if design.side != "right":             # the mirrored solids (the open pose's motions are the identity)
+        from dataclasses import replace
+        parts = [replace(p, shape=p.shape.mirror("YZ", (0, 0, 0))) for p in parts]
     if assembly is not None and hasattr(assembly, "to_cq_assembly"):
         assy = assembly.to_cq_assembly(parts, design)            # at the open pose
     if assy is None:

@@ -7,7 +7,9 @@ is the cable channel's offset from the strip's neutral plane, as built
 excursion / pulley radius (rad) between open and closed, centred in its
 catalogue travel. The thumb-abduction servo drives the thumb base directly:
 its horn turns by the abduction range; its "open" end is the top of the
-range (adducted), its "closed" end the bottom (opposed across the palm). Everything is checked against the
+range (adducted), its "closed" end the bottom (opposed across the palm). A left
+hand's servos sit in mirrored mounts, so each turns the other way from open to
+closed: its ``direction`` is the right hand's negated. Everything is checked against the
 servo's catalogue travel and then validated by the same loader the servo
 driver uses (:mod:`handcad.control.calibration_io`).
 """
@@ -115,13 +117,14 @@ def build(design: HandDesign, parts, hardware) -> dict:
     grasps = templates.load("grasps")
     motion = ctl["motion"]
     servos = {}
+    turn = -1 if design.side == "left" else 1       # a mirrored servo mount turns the other way to close
     tendons = tendon_lengths_mm(design, parts)
     for name, digits in CABLE_SERVOS.items():
         spec = hardware.cable_servo
         exc = max(excursion_mm(design, parts, d) for d in digits)
         radius = pulley_radius_mm(parts, name)
         servos[name] = _servo_entry(name, ctl["channels"][name], spec, digits, radius, exc,
-                                    math.degrees(exc / radius), motion["cable_direction"], motion)
+                                    math.degrees(exc / radius), motion["cable_direction"] * turn, motion)
         # beyond the driver's schema: what the maker needs to string the tendon
         servos[name]["tendon"] = {d: {"moment_arm_mm": moment_arm_mm(parts, d),
                                       "excursion_mm": excursion_mm(design, parts, d),
@@ -132,7 +135,7 @@ def build(design: HandDesign, parts, hardware) -> dict:
     horn = spec.horn_radius_mm
     servos["thumb_abduction"] = _servo_entry("thumb_abduction", ctl["channels"]["thumb_abduction"], spec, ("thumb",),
                                              horn, horn * math.radians(hi - lo), hi - lo,
-                                             motion["abduction_direction"], motion)
+                                             motion["abduction_direction"] * turn, motion)
     doc = {"schema": SCHEMA, "design": {"name": design.name, "sha256": design_sha256(design)},
            "controller": dict(ctl["controller"]), "servos": servos,
            "presets": {k: dict(v) for k, v in grasps["preset"].items()},

@@ -14,6 +14,9 @@ Layout of the folder::
     pet/<part>.dxf, pet/<part>.svg  laser outlines, mm, offset outward by kerf / 2
     hand.step                     the assembly at the open pose (header timestamp fixed)
     hand.glb                      every part (bought envelopes too) at the open pose, world mm
+    (a left hand, design.side: every mesh, solid and print orientation mirrored x -> -x; the parts' meta,
+    the contacts and the assembly record stay in the right hand's frame, as the checks read them:
+    handcad.core.frames)
     manifest.json                 every file's SHA-256; parts (material, quantity, volume,
                                   canonical mesh hash of the world-open mesh, handcad.core.mesh.mesh_hash);
                                   every check with its figure; parameters (design hash)
@@ -42,6 +45,7 @@ from handcad.check.slicer import slice_files, slicer_path
 from handcad.core import mesh as M
 from handcad.core.catalogue import material, printer_profile
 from handcad.core.errors import HandcadError, InputError
+from handcad.core.frames import side_matrix, sided
 from handcad.core.fileio import json_text, make_temp_dir, preflight, remove_stale, temp_path
 from handcad.core.partset import MATERIALS, PRINTABLE
 from handcad.core.tolerances import TOLERANCES
@@ -58,7 +62,7 @@ class ExportContext:
     """What a writer ``(folder, context) -> None`` may read (it must not change it)."""
     design: object
     parts: list                 # the Part objects
-    meshes: dict                # part name -> trimesh, world coordinates at the open pose
+    meshes: dict                # part name -> trimesh, the files' world coordinates at the open pose (sided)
     report: Report              # the checks (empty when checks=False)
     manifest: dict              # the manifest so far: parts, contacts, parameters (no files yet)
     folder: Path                # the temporary folder being written
@@ -204,13 +208,14 @@ def export_set(design, out_dir: Path, *, force: bool = False, parts=None, checks
         stage("write parts")
         opt_text = D.dumps(design)
         (tmp / "opt.json").write_text(opt_text, encoding="utf-8")
-        meshes, table = _write_parts(tmp, parts, kerf, tolerance, angular_tolerance)
+        meshes, table = _write_parts(tmp, parts, kerf, tolerance, angular_tolerance, design.side)
         (tmp / "hand.glb").write_bytes(glb_bytes(meshes, {p.name: p.material for p in parts}))
         if step:
             write_step(tmp / "hand.step", parts, design, assembly)
         manifest = {
             "schema": MANIFEST_SCHEMA,
             "design": design.name,
+            "side": design.side,
             "parameters": _parameters(opt_text, tolerance, angular_tolerance, kerf, prof, limits),
             "printer": prof,
             "parts": table,
@@ -243,21 +248,30 @@ def export_set(design, out_dir: Path, *, force: bool = False, parts=None, checks
     return manifest
 
 
-def _write_parts(tmp: Path, parts, kerf: float, tolerance: float, angular_tolerance: float) -> tuple[dict, list]:
-    """Mesh every part; write the printed ones' STLs and the PET ones' outlines. (meshes by name, the
-    manifest's part table)."""
+def _write_parts(tmp: Path, parts, kerf: float, tolerance: float, angular_tolerance: float,
+                 side: str = "right") -> tuple[dict, list]:
+    """Mesh every part; write the printed ones' STLs and the PET ones' outlines. (meshes by name, in the
+    files' world: mirrored x -> -x for a left hand; the manifest's part table).
+
+    A left hand's part is the right one's mesh mirrored, printed in the mirrored orientation (S T S, still
+    a rigid motion; its z, so its bed face, unchanged). A PET sheet is flat: its mirror is the same sheet
+    turned over, so its outline files are the right hand's."""
     from handcad.parts.tessellate import tessellate
 
+    S = side_matrix(side)
     meshes, table = {}, []
     for p in parts:
         mw = tessellate(p.shape, tolerance, angular_tolerance)
+        if side != "right":
+            mw = M.transformed(mw, S)
         meshes[p.name] = mw
+        T_print = sided(p.print_transform, side)
         entry = {"name": p.name, "family": p.family, "material": p.material, "quantity": int(p.quantity),
                  "body": p.body, "meta": _meta_json(p.meta), "file": None,
                  "mesh_sha256": M.mesh_hash(mw),
-                 "print_transform": np.round(np.asarray(p.print_transform, float), 9).tolist()}
+                 "print_transform": np.round(T_print, 9).tolist()}
         if p.material in PRINTABLE:
-            T = _drop_to_bed(p.print_transform, mw)
+            T = _drop_to_bed(T_print, mw)
             rel = f"parts/{p.material}/{p.name}.stl"
             (tmp / rel).parent.mkdir(parents=True, exist_ok=True)
             M.write_stl(tmp / rel, M.transformed(mw, T))

@@ -10,6 +10,7 @@ import numpy as np
 from handcad.core import mesh as M
 from handcad.core import templates
 from handcad.core.catalogue import colour
+from handcad.core.frames import sided
 from handcad.core.partset import is_deformable
 from handcad.design.context import profile_of
 from handcad.design.poses import Pose, body_transforms
@@ -63,12 +64,12 @@ def bom_writer(folder, ctx) -> None:
 
 
 def _posed_items(ctx, pose, bent: bool):
-    T = body_transforms(ctx.design, pose)
+    T = body_transforms(ctx.design, pose)            # the right hand's frame; ctx.meshes are the files' (sided)
     items = []
     for p in ctx.parts:
         if bent and is_deformable(p):      # modelled straight: drawn only at the open pose
             continue
-        m = M.transformed(ctx.meshes[p.name], T.get(p.body, np.eye(4)))
+        m = M.transformed(ctx.meshes[p.name], sided(T.get(p.body, np.eye(4)), ctx.design.side))
         items.append((m, colour(p.material).render_rgb))
     return items
 
@@ -78,7 +79,7 @@ def pictures_writer(folder, ctx) -> None:
     pictures.workspaces_png(d, folder / "workspaces.png", profile_of(d))
     png = render.render_png([(_posed_items(ctx, Pose.open(d), False), HAND_VIEWS),
                              (_posed_items(ctx, Pose.closed(d), True), HAND_VIEWS)],
-                            size_px=HAND_PNG_PX, titles=[f"{d.name}: open", "closed (flexure strips not drawn)"])
+                            size_px=HAND_PNG_PX, titles=[f"{d.name}, {d.side} hand: open", "closed (flexure strips not drawn)"])
     (folder / "hand.png").write_bytes(png)
 
 
@@ -93,7 +94,7 @@ def checklist_writer(folder, ctx) -> None:
     bought = [{"item": r.item, "quantity": r.quantity, "source": f"{r.source} ({r.date})"}
               for r in rows if r.kind in ("bought", "cut")]
     checks = ctx.report.to_dict()["checks"]
-    text = checklist.render(ctx.design.name, checks, entries, mats, bought, thumbs, ctx.extra.get("slicer"),
+    text = checklist.render(f"{ctx.design.name}, {ctx.design.side} hand", checks, entries, mats, bought, thumbs, ctx.extra.get("slicer"),
                             ctx.extra.get("performance_lines"))
     (folder / "checklist.html").write_text(text, encoding="utf-8")
 

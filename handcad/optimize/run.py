@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from handcad.core.errors import HandcadError, InputError, cut
+from handcad.core.frames import SIDES
 from handcad.design import objective as H
 from handcad.design import profile as P
 from handcad.design import schema as D
@@ -31,7 +32,8 @@ def hand_picked(prof: P.Profile) -> D.HandDesign:
         thumb=D.Thumb(theta_2t=t.theta_2t, theta_4t=t.theta_4t, l_1t=t.l_1t * s, l_2t=t.l_2t * s, l_3t=t.l_3t * s))
 
 
-def optimize(prof: P.Profile, seed: int = 0, budget_scale: float = 1.0, progress=None, accept=None) -> D.HandDesign:
+def optimize(prof: P.Profile, seed: int = 0, budget_scale: float = 1.0, progress=None, accept=None,
+             side: str = "right") -> D.HandDesign:
     """Algorithm 1 for each finger, then Algorithm 2 over the 16 parameters of Table II.
 
     The design returned is exactly what its opt.json holds (:func:`handcad.design.schema.canonical`):
@@ -42,7 +44,12 @@ def optimize(prof: P.Profile, seed: int = 0, budget_scale: float = 1.0, progress
     ``accept(design) -> None | str`` (the parts stage's :func:`handcad.parts.buildable.refusal`, given by the
     commands) makes the run return only a design the parts stage can build: the GA's best member it takes,
     else the next of its ranked members (:func:`_first_buildable`); without it, the GA's best.
+
+    ``side`` (right or left) is recorded in the design; the model and J do not depend on it (a left hand is
+    the right one mirrored), so both sides of a profile and seed get the same numbers.
     """
+    if side not in SIDES:
+        raise InputError("side", side, f"must be one of {', '.join(SIDES)}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**32:
         raise InputError("seed", seed, "must be a whole number in 0..4294967295")
     if not (np.isfinite(budget_scale) and BUDGET_SCALE_RANGE[0] <= budget_scale <= BUDGET_SCALE_RANGE[1]):
@@ -81,7 +88,7 @@ def optimize(prof: P.Profile, seed: int = 0, budget_scale: float = 1.0, progress
         d = H.from_vector(start, H.from_unit(u, B))
         rep = H.report(d, ctx)
         return D.canonical(d.with_(
-            optimizer={**meta, **(extra or {})},
+            side=side, optimizer={**meta, **(extra or {})},
             objective={"J": rep["J"], "d_max_obj_mm": rep["d_max_obj_mm"], "l_int_mm": rep["l_int_mm"],
                        "d_max_obj_mm_by_finger": rep["d_max_obj_mm_by_finger"]}))
 
@@ -113,17 +120,9 @@ def _first_buildable(design_of, res, accept, prof) -> D.HandDesign:
                      + "; ".join(f"#{r['rank']} {r['reason']}" for r in refused[:3]))
 
 
-def optimize_to_file(user=None, hand_length=None, hand_breadth=None, seed=0, budget_scale=1.0, out="opt.json",
-                     progress=None, accept=None) -> D.HandDesign:
-    """Optimize a named or measured profile and write the design file atomically."""
-    prof = resolve_profile(user, hand_length, hand_breadth)
-    design = optimize(prof, seed=seed, budget_scale=budget_scale, progress=progress, accept=accept)
-    D.save(design, Path(out))
-    return design
-
-
-def design_for_user(user: str, seed: int, redo: bool, out: Path, progress=None, note=None, accept=None) -> D.HandDesign:
-    """Reuse ``out/opt.json`` when it was made for this profile and seed, else optimize.
+def design_for_user(user: str, seed: int, redo: bool, out: Path, progress=None, note=None, accept=None,
+                    side: str = "right") -> D.HandDesign:
+    """Reuse ``out/opt.json`` when it was made for this profile, seed and side, else optimize.
 
     An unreadable or invalid ``out/opt.json`` is refused (an :class:`InputError`) unless
     ``redo``; one made for another profile or seed is re-optimized, said through ``note``.
@@ -136,10 +135,10 @@ def design_for_user(user: str, seed: int, redo: bool, out: Path, progress=None, 
         except HandcadError as err:
             raise InputError("design", str(existing), f"unusable ({err}); fix or remove it, or give --redo to "
                              "optimize again") from None
-        made_for = (design.profile.name, (design.optimizer or {}).get("seed"))
-        if made_for == (prof.name, seed) and np.isclose(design.profile.hand_length_mm, prof.hand_length_mm):
+        made_for = (design.profile.name, (design.optimizer or {}).get("seed"), design.side)
+        if made_for == (prof.name, seed, side) and np.isclose(design.profile.hand_length_mm, prof.hand_length_mm):
             return design
         if note:
-            note(f"{existing} was made for profile {made_for[0]} seed {made_for[1]}; optimizing "
-                 f"{prof.name} seed {seed}")
-    return optimize(prof, seed=seed, progress=progress, accept=accept)
+            note(f"{existing} was made for profile {made_for[0]} seed {made_for[1]} side {made_for[2]}; optimizing "
+                 f"{prof.name} seed {seed} side {side}")
+    return optimize(prof, seed=seed, progress=progress, accept=accept, side=side)

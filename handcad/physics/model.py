@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from handcad.core.errors import InputError
+from handcad.core.frames import SIDES, side_matrix
 from handcad.core.mesh import read_stl, transformed
 from handcad.design import schema as D
 from handcad.physics import meshes as MS
@@ -15,14 +16,14 @@ from handcad.physics.figures import hand_figures, tension_n
 from handcad.physics.mjcf import MM, SimModel, _Builder, _fmt, _parent
 from handcad.physics.tendons import tendons_of
 
-SIDES = ("right", "left")
 
 
 class _Parts:
     """The folder's printed parts as :mod:`handcad.physics.meshes` reads them (STLs back in the world)."""
 
-    def __init__(self, folder: Path, manifest: dict):
+    def __init__(self, folder: Path, manifest: dict, side: str = "right"):
         from types import SimpleNamespace
+        S = side_matrix(side)             # the folder's side: its files mirrored back into the right hand's frame
         self.parts = {}
         for p in manifest["parts"]:
             if not p.get("file") or p["family"] in ("servo",):
@@ -33,7 +34,7 @@ class _Parts:
             T = np.asarray(p["print_transform"], float)
             self.parts[p["name"]] = SimpleNamespace(
                 name=p["name"], family=p["family"], material=p["material"], quantity=p["quantity"], body=p["body"],
-                meta=p.get("meta") or {}, mesh_world=transformed(read_stl(path), np.linalg.inv(T)))
+                meta=p.get("meta") or {}, mesh_world=transformed(read_stl(path), S @ np.linalg.inv(T)))
 
 
 def read_folder(folder: Path) -> tuple:
@@ -99,15 +100,17 @@ def hand_xml(b: _Builder, body_xml: str, tendon_xml: list[str], act_xml: list[st
         "<actuator>", *act_xml, "</actuator>", "</mujoco>"])
 
 
-def build(folder: Path, side: str = "right", hand=None) -> SimModel:
-    """The MuJoCo model of an export folder (not written; see :func:`write`). ``hand``: figures to use
-    instead of the folder's (tests change a servo or a pulley)."""
-    if side not in SIDES:
+def build(folder: Path, side: str | None = None, hand=None) -> SimModel:
+    """The MuJoCo model of an export folder (not written; see :func:`write`): the hand as built (``side``
+    None: the folder's opt.json side), or the other side's mirror image. ``hand``: figures to use instead of
+    the folder's (tests change a servo or a pulley)."""
+    if side is not None and side not in SIDES:
         raise InputError("side", side, "right or left")
     folder = Path(folder)
     design, manifest, cal = read_folder(folder)
+    side = side or design.side
     hand = hand or hand_figures(design, manifest["parts"], cal, manifest.get("assembly"))
-    parts = _Parts(folder, manifest)
+    parts = _Parts(folder, manifest, design.side)
     b = _Builder(hand, side)
     b.add_mesh_geoms(MS.collision_pieces(parts), MS.body_inertials(parts))
     joints = b.joints()
@@ -155,11 +158,14 @@ def excursions(sm: SimModel, mjm=None) -> dict:
 
 
 def write(sm: SimModel, folder: Path) -> Path:
-    """sim/hand.xml (sim/hand_left.xml for a left hand) and sim/meshes/ in the export folder."""
+    """sim/hand.xml and sim/meshes/ in the export folder: the hand as built; the other side's mirror image
+    (``handcad simulate --side``) in sim/<side>/hand.xml with its own meshes."""
     sim = Path(folder) / "sim"
+    if sm.side != sm.hand.design.side:
+        sim = sim / sm.side
     (sim / "meshes").mkdir(parents=True, exist_ok=True)
     for name, data in sorted(sm.assets.items()):
         (sim / "meshes" / name).write_bytes(data)
-    path = sim / ("hand.xml" if sm.side == "right" else "hand_left.xml")
+    path = sim / "hand.xml"
     path.write_text(sm.xml + "\n", encoding="utf-8")
     return path

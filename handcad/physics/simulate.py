@@ -147,7 +147,7 @@ def max_mass(sm, scenes, obj, proto) -> dict:
     return {"object": obj["name"], "held_mass_g": lo, "resolution_g": hi - lo}
 
 
-def run(folder: Path, side: str = "right", quick: bool = False, objects=None, hand=None) -> dict:
+def run(folder: Path, side: str | None = None, quick: bool = False, objects=None, hand=None) -> dict:
     """The whole protocol on one folder; the results (not yet written)."""
     proto = protocol(quick)
     sm = PM.build(folder, side, hand)
@@ -155,7 +155,7 @@ def run(folder: Path, side: str = "right", quick: bool = False, objects=None, ha
         scenes = {s: Scene(sm, s) for s in ("cylinder", "box")}
         objs = [o for o in table_iv() if objects is None or o["name"] in objects]
         exc = PM.excursions(sm, scenes["cylinder"].m)
-        res = {"side": side, "quick": quick, "protocol": proto, "excursion": exc,
+        res = {"side": sm.side, "quick": quick, "protocol": proto, "excursion": exc,
                "flexion_order": flexion_order(sm, scenes, proto),
                "largest_cylinder": {"unassisted": largest_cylinder(sm, scenes, False, proto),
                                     "assisted": largest_cylinder(sm, scenes, True, proto),
@@ -193,7 +193,7 @@ def refresh_manifest(folder: Path) -> None:
     write_text_atomic(man_path, json_text(with_hash(man)))       # the manifest's own hash over the new list
 
 
-def squeeze_force_n(folder: Path, obj_name: str = "box_96.3_large", hand=None, side: str = "right") -> float:
+def squeeze_force_n(folder: Path, obj_name: str = "box_96.3_large", hand=None, side: str | None = None) -> float:
     """Sum of the contact normal forces on a Table IV object held still while the hand closes on it (N):
     the simulated grip, for comparing servos and pulleys."""
     import mujoco
