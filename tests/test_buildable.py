@@ -127,7 +127,7 @@ def test_a_reused_design_whose_checks_fail_points_to_redo(tmp_path, monkeypatch,
         rep.add("wall_thickness", ("palm_lower",), False, 0.002, 0.8, "mm")
         raise ChecksFailed(rep)
     monkeypatch.setattr(cli_parts, "export_set_staged", refused)
-    args = Namespace(user="child", seed=0, redo=False, out=str(out), force=False, slice=False, quiet=True)
+    args = Namespace(user="child", seed=0, redo=False, out=str(out), force=False, slice=False, quiet=True, side="right")
     with pytest.raises(ChecksFailed) as err:
         cli_parts.cmd_parts(args)
     assert err.value.exit_code == 1

@@ -1,11 +1,12 @@
 """The v1 fingers' claim "the base joint bends first", measured on their strip and PET meshes when a set has
 no assembly record: ``stiffness`` per joint and ``stiffness_ratio`` K_base / K_distal <= 0.6 per finger.
 
-The PET sheet's relief across the base joint (parts/pet.py, sized by parts/finger.py's ``pet_relief``) is what
-makes it hold: without it (the broken input: rails as wide as the strip and a target the relief never has to
-meet) the PET is 43 % of the base joint's stiffness and the ratio is 0.72. On a narrow strip (a small hand's
-finger, its screws taking most of the width) two full rails were most of the sheet: the smallest supported
-hand (120 x 48 mm) was refused at 0.725; the relief keeps less PET there, as one central bridge."""
+The strip thinned at the base joint in width and thickness (0.6 x 0.6: its TPU 0.13 of the strip's stiffness)
+and the PET sheet's relief across it (parts/pet.py, sized by parts/finger.py's ``pet_relief`` for K_base /
+K_distal = 0.19, under the 0.218 at which a freely closing finger bends its base first) are what make it hold:
+without them (the broken input: the strip thinned in width only, rails as wide as the strip and a target the
+relief never has to meet) the PET is 43 % of the base joint's stiffness and the ratio is 0.72. On a narrow
+strip (a small hand's finger, its screws taking most of the width) the relief keeps one central bridge."""
 from types import SimpleNamespace
 
 import numpy as np
@@ -40,17 +41,19 @@ def _rows(rep, name):
 def test_relieved_pet_lets_the_base_joint_bend_first():
     rep = parts_stiffness_checks(_index_model(PartParams()), Limits())
     ratio = _rows(rep, "stiffness_ratio")["index"]
-    assert ratio.ok and ratio.figure == pytest.approx(0.52, abs=0.01)
+    assert ratio.ok and ratio.figure == pytest.approx(0.19, abs=0.005)
     k = _rows(rep, "stiffness")
-    # hand computation, E w t^3 / 12 / L: TPU 12 MPa x 4.6 mm (x 0.6 notched) x 1.2^3, PET 4800 x 4.6 (rails 1.6) x 0.125^3
-    tpu, pet = 12.0 * 1.2 ** 3 / 12 / 3.0, 4800.0 * 0.125 ** 3 / 12 / 3.0
-    assert k["index_distal"].figure == pytest.approx(4.6 * (tpu + pet), rel=0.01)
-    assert k["index_base"].figure == pytest.approx(0.6 * 4.6 * tpu + 1.6 * pet, rel=0.01)
+    # hand computation, E w t^3 / 12 / L per layer, L = 3 mm: TPU 12 MPa x 4.6 mm x 1.2^3 (at the base 0.6 x 4.6
+    # mm x 0.72^3), PET 4800 MPa x 4.6 mm x 0.125^3 (at the base two rails, 1.489 mm in all)
+    tpu = lambda w, t: 12.0 * w * t ** 3 / 12 / 3.0
+    pet = lambda w: 4800.0 * w * 0.125 ** 3 / 12 / 3.0
+    assert k["index_distal"].figure == pytest.approx(tpu(4.6, 1.2) + pet(4.6), rel=0.01)
+    assert k["index_base"].figure == pytest.approx(tpu(0.6 * 4.6, 0.72) + pet(1.489), rel=0.01)
 
 
 def test_unrelieved_pet_fails_the_ratio():
-    rep = parts_stiffness_checks(_index_model(PartParams(pet_relief_rail=2.3, base_stiffness_ratio_target=1.0)),
-                                 Limits())
+    rep = parts_stiffness_checks(_index_model(PartParams(pet_relief_rail=2.3, base_stiffness_ratio_target=1.0,
+                                                         base_joint_thickness_ratio=1.0)), Limits())
     ratio = _rows(rep, "stiffness_ratio")["index"]
     assert not ratio.ok and ratio.figure == pytest.approx(0.72, abs=0.01)
 
@@ -58,20 +61,20 @@ def test_unrelieved_pet_fails_the_ratio():
 def test_wide_rails_are_narrowed_to_the_target():
     """Rails asked 2.3 mm wide (no window left) are cut back to what the stiffness target allows."""
     rep = parts_stiffness_checks(_index_model(PartParams(pet_relief_rail=2.3)), Limits())
-    assert _rows(rep, "stiffness_ratio")["index"].figure == pytest.approx(0.55, abs=0.01)
+    assert _rows(rep, "stiffness_ratio")["index"].figure == pytest.approx(0.19, abs=0.005)
 
 
 @pytest.mark.parametrize("width,kind", [(10.6, "bridge"), (12.2, "rails")])
 def test_a_narrow_strip_keeps_the_base_joint_softer(width, kind):
     """A 1.2 mm strip (10.6 mm finger) keeps one central PET bridge; a 2.8 mm one (12.2 mm finger) two narrowed
-    rails: both at the target 0.55, measured on the meshes. Two full 0.8 mm rails gave 0.72 and 0.63."""
+    rails: both at the target 0.19, measured on the meshes."""
     params = PartParams(finger_width=width)
     model = _index_model(params)
     pet = model.parts["index_pet"].meta
     assert pet["base_relief_kind"] == kind and pet["base_joint_width_mm"] < 1.6
     rep = parts_stiffness_checks(model, Limits())
     ratio = _rows(rep, "stiffness_ratio")["index"]
-    assert ratio.ok and ratio.figure == pytest.approx(0.55, abs=0.01)
+    assert ratio.ok and ratio.figure == pytest.approx(0.19, abs=0.005)
 
 
 
@@ -94,3 +97,25 @@ def test_the_pet_outline_is_the_cut_sheet(width):
     assert sheet.area * g.pet_thickness == pytest.approx(abs(mesh.volume), rel=1e-3)
     cut_w = g.strip_width - pet.meta["base_joint_width_mm"]
     assert cut_w >= PET_WINDOW_MIN - 1e-9
+
+
+def test_the_strip_is_thinned_in_thickness_at_the_base_joint_only():
+    """The section the check measures on the mesh: 0.6 x 4.6 mm by 0.72 mm at the base joint, 4.6 x 1.2 at the
+    distal one; 0.72 mm is above the flexure wall minimum the parts stage keeps."""
+    from handcad.check.limits import FLEXURE_MIN_WALL_MM
+    from handcad.check.stiffness import section
+    from handcad.core.mesh import to_manifold
+    from handcad.design import kinematics
+    from handcad.parts.finger import FLEXURE_MIN_THICKNESS_MM
+    assert FLEXURE_MIN_THICKNESS_MM == FLEXURE_MIN_WALL_MM
+    model = _index_model(PartParams())
+    strip = model.parts["index_flexure"]
+    frame = kinematics.finger_base2world(model.design, "index")
+    man = to_manifold(strip.mesh_world)
+    w, t, n = section(man, frame, 0.0)
+    assert (w, t, n) == (pytest.approx(0.6 * 4.6, abs=1e-3), pytest.approx(0.72, abs=1e-3), 1)
+    w, t, n = section(man, frame, model.design.fingers["index"].l1)
+    assert (w, t) == (pytest.approx(4.6, abs=1e-3), pytest.approx(1.2, abs=1e-3))
+    assert strip.meta["base_joint_thickness_mm"] == pytest.approx(0.72)
+    with pytest.raises(Exception, match="base_joint_thickness_ratio"):
+        finger_geometries(D.paper_design(), PartParams(base_joint_thickness_ratio=0.4), load_hardware())

@@ -156,12 +156,14 @@ def test_thumb_thickness_and_lengths(adult):
 @pytest.mark.parametrize("which", ["adult", "child"])
 def test_strip_volume_continuity_and_section_ratio(which, request):
     d, parts = request.getfixturevalue(which)
-    ratio = PartParams().base_joint_section_ratio
+    pp = PartParams()
+    ratio = pp.base_joint_width_ratio * pp.base_joint_thickness_ratio
     for f in FINGERS:
         p = parts[f"{f}_flexure"]
         m = p.meta
         W, Tt, L, g, wb = m["strip_width_mm"], m["strip_thickness_mm"], m["strip_length_mm"], m["joint_gap_mm"], m["base_joint_width_mm"]
-        assert p.shape.Volume() == pytest.approx(L * W * Tt - g * (W - wb) * Tt, rel=1e-9)
+        tb = m["base_joint_thickness_mm"]
+        assert p.shape.Volume() == pytest.approx(L * W * Tt - g * (W * Tt - wb * tb), rel=1e-9)
         T = kinematics.finger_base2world(d, f)
         s = local(p.shape, T)
         b = bbox(s)
@@ -258,8 +260,8 @@ def test_hand_height(adult):
 def test_bad_inputs():
     d = dz.paper_design()
     with pytest.raises(InputError) as e:
-        build_parts(d, PartParams(base_joint_section_ratio=1.5))
-    assert e.value.field == "params.base_joint_section_ratio"
+        build_parts(d, PartParams(base_joint_width_ratio=1.5))
+    assert e.value.field == "params.base_joint_width_ratio"
     with pytest.raises(InputError) as e:
         build_parts(d, PartParams(finger_width=6.0, finger_width_min=5.0))
     assert e.value.field == "params.finger_width"

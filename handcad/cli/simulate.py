@@ -40,15 +40,17 @@ def cmd_simulate(args) -> int:
     SIM.write_results(folder, res, sm)
     for line in report_lines(res):
         print(line)
-    print(f"simulated {folder} ({args.side}) in {time.perf_counter() - t0:.1f} s")
+    print(f"simulated {folder} ({res['side']} hand) in {time.perf_counter() - t0:.1f} s")
     return 0
 
 
 def report_lines(res) -> list[str]:
     out = []
+    def at(t):
+        return "never" if t is None else f"{t:.3f} s"
     for f, v in res["flexion_order"].items():
-        out.append(f"flexion order {f:7s} proximal half at {v['proximal_half_s']} s, distal tenth at "
-                   f"{v['distal_tenth_s']} s: {'proximal first' if v['proximal_first'] else 'NOT proximal first'}")
+        out.append(f"flexion order {f:7s} proximal half at {at(v['proximal_half_s'])}, distal tenth at "
+                   f"{at(v['distal_tenth_s'])}: {'proximal first' if v['proximal_first'] else 'NOT proximal first'}")
     lc = res["largest_cylinder"]
     for k in ("unassisted", "assisted"):
         out.append(f"largest cylinder {k:10s} {lc[k].get('largest_mm')} mm (paper {lc['paper_mm'][k]:g} mm)")

@@ -74,11 +74,19 @@ def _posed_items(ctx, pose, bent: bool):
     return items
 
 
+def sided_view(view, side: str):
+    """A picture's (elevation, azimuth) for ``side``: a left hand is seen from the mirrored direction, so its
+    picture is the right hand's mirror image."""
+    elev, azim = view
+    return (elev, 180.0 - azim) if side == "left" else (elev, azim)
+
+
 def pictures_writer(folder, ctx) -> None:
     d = ctx.design
     pictures.workspaces_png(d, folder / "workspaces.png", profile_of(d))
-    png = render.render_png([(_posed_items(ctx, Pose.open(d), False), HAND_VIEWS),
-                             (_posed_items(ctx, Pose.closed(d), True), HAND_VIEWS)],
+    view = sided_view(HAND_VIEWS, d.side)
+    png = render.render_png([(_posed_items(ctx, Pose.open(d), False), view),
+                             (_posed_items(ctx, Pose.closed(d), True), view)],
                             size_px=HAND_PNG_PX, titles=[f"{d.name}, {d.side} hand: open", "closed (flexure strips not drawn)"])
     (folder / "hand.png").write_bytes(png)
 
@@ -88,7 +96,8 @@ def checklist_writer(folder, ctx) -> None:
     entries = ctx.manifest["parts"]
     printed = [e for e in entries if e["material"] != "bought"]
     images = [([([(M.transformed(ctx.meshes[e["name"]], e["print_transform"]),
-                   colour(e["material"]).render_rgb)], THUMB_VIEW)], None) for e in printed]
+                   colour(e["material"]).render_rgb)], sided_view(THUMB_VIEW, ctx.design.side))], None)
+              for e in printed]
     thumbs = dict(zip((e["name"] for e in printed), render.render_many(images, THUMB_PX)))
     rows = ctx.extra.get("bom_rows", [])
     bought = [{"item": r.item, "quantity": r.quantity, "source": f"{r.source} ({r.date})"}

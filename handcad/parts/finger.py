@@ -31,6 +31,7 @@ from handcad.parts.pet import pet_outline, pet_shape
 
 PET_WINDOW_MIN = 0.5       # narrowest relief window in the PET sheet worth cutting (mm, a few laser kerfs)
 PET_KEEP_MIN = 0.3         # narrowest PET left across the base joint (a rail or the bridge), mm: it must survive handling
+FLEXURE_MIN_THICKNESS_MM = 0.5   # thinnest TPU section (the wall check's flexure_min_wall_mm; a test keeps them equal)
 
 BED_PALMAR = rot_x(-90.0)   # mating face (local y = 0) down
 BED_DORSAL = rot_x(90.0)
@@ -45,6 +46,7 @@ class LinkGeom:
     strip_width: float
     strip_thickness: float
     base_notch_width: float | None   # strip width at the base joint (None: no thinning)
+    base_notch_thickness: float | None   # strip thickness at the base joint (None: no thinning)
     pet_thickness: float
     pocket_width: float              # strip/PET pocket in the shells
     channel_diameter: float
@@ -78,11 +80,16 @@ def link_geom(thickness, width, ranges_hi_deg, params, hw, thinned: bool, field:
     ch_y = -(t / 2 + params.cable_wall + ch_d / 2)
     if -ch_y + ch_d / 2 + params.cable_wall > thickness / 2:
         raise InputError(field, thickness, "too thin for the strip, the cable channel and its walls")
+    if thinned and t * params.base_joint_thickness_ratio < FLEXURE_MIN_THICKNESS_MM:
+        raise InputError("params.base_joint_thickness_ratio", params.base_joint_thickness_ratio,
+                         f"thins the {t:g} mm strip to {t * params.base_joint_thickness_ratio:.2f} mm at the base joint; "
+                         f"needs >= {FLEXURE_MIN_THICKNESS_MM} mm of TPU")
     wedges = tuple(wedge_deg(hi, link_section(params)) for hi in ranges_hi_deg)
     if max(wedges) >= 85.0:
         raise InputError("joint_ranges", ranges_hi_deg, "joint range too wide for a wedge gap (< 162 deg)")
     return LinkGeom(thickness=thickness, width=width, gap=params.joint_gap, strip_width=strip_w,
-                    strip_thickness=t, base_notch_width=strip_w * params.base_joint_section_ratio if thinned else None,
+                    strip_thickness=t, base_notch_width=strip_w * params.base_joint_width_ratio if thinned else None,
+                    base_notch_thickness=t * params.base_joint_thickness_ratio if thinned else None,
                     pet_thickness=hw.pet_thickness_mm, pocket_width=strip_w + 2 * params.strip_side_clearance,
                     channel_diameter=ch_d, channel_y=ch_y, screw_x=screw_x,
                     screw_clearance=scr.clearance_diameter_mm, screw_tap=scr.tap_diameter_mm,
@@ -178,17 +185,19 @@ def pet_relief(g: LinkGeom, params, materials=None):
     w, gap = g.strip_width, g.gap
     tpu = lambda width: layer_stiffness(m.tpu_modulus, width, g.strip_thickness, gap)
     pet_per_mm = float(layer_stiffness(m.pet_modulus, 1.0, g.pet_thickness, gap))
-    base_tpu = g.base_notch_width if g.base_notch_width is not None else w
+    base_w = g.base_notch_width if g.base_notch_width is not None else w
+    base_t = g.base_notch_thickness if g.base_notch_thickness is not None else g.strip_thickness
     k_distal = float(tpu(w)) + pet_per_mm * w
-    keep = min(w, 2 * params.pet_relief_rail,
-               (params.base_stiffness_ratio_target * k_distal - float(tpu(base_tpu))) / pet_per_mm)
+    k_base_tpu = float(layer_stiffness(m.tpu_modulus, base_w, base_t, gap))
+    keep = min(w, 2 * params.pet_relief_rail, (params.base_stiffness_ratio_target * k_distal - k_base_tpu) / pet_per_mm)
     if keep >= w:
         return None
     keep = min(keep, w - PET_WINDOW_MIN)       # a relief is cut at least a few kerfs wide (more relief, softer)
     if keep < PET_KEEP_MIN:
         raise InputError("params.base_stiffness_ratio_target", params.base_stiffness_ratio_target,
                          f"leaves {max(keep, 0.0):.2f} mm of PET across the base joint of a {w:.2f} mm strip; "
-                         f"needs >= {PET_KEEP_MIN} mm (raise the target or lower params.base_joint_section_ratio)")
+                         f"needs >= {PET_KEEP_MIN} mm (raise the target or thin the strip more: params.base_joint_width_ratio, "
+                         "base_joint_thickness_ratio)")
     kind = "rails" if w - keep >= PET_WINDOW_MIN and keep / 2 >= PET_KEEP_MIN else "bridge"
     return (-gap / 2, gap / 2, kind, keep)
 
@@ -216,15 +225,18 @@ def build_finger(design, finger: str, g: LinkGeom, params, hw) -> list[Part]:
                               on_bed(w, inv, bed), dict(meta_common, link=link, side=side,
                                                         screw=hw.finger_screw.key, fasteners=fast)))
     z0, z1 = -params.strip_mount_length, L - params.tip_wall
-    strip = strip_shape(g.strip_width, g.strip_thickness, z0, z1, 0.0, g.gap, g.base_notch_width)
-    vol = strip_volume(g.strip_width, g.strip_thickness, z1 - z0, g.gap, g.base_notch_width)
+    strip = strip_shape(g.strip_width, g.strip_thickness, z0, z1, 0.0, g.gap, g.base_notch_width,
+                        g.base_notch_thickness)
+    vol = strip_volume(g.strip_width, g.strip_thickness, z1 - z0, g.gap, g.base_notch_width, g.base_notch_thickness)
     w = transform(strip, T)
     parts.append(Part(f"{finger}_flexure", "flexure", "tpu", 1, w, f"{finger}_link1", on_bed(w, inv, BED_DORSAL),
                       dict(meta_common, strip_width_mm=g.strip_width, strip_thickness_mm=g.strip_thickness,
                            strip_length_mm=z1 - z0, base_joint_width_mm=g.base_notch_width,
-                           base_section_mm2=g.base_notch_width * g.strip_thickness,
+                           base_joint_thickness_mm=g.base_notch_thickness,
+                           base_section_mm2=g.base_notch_width * g.base_notch_thickness,
                            distal_section_mm2=g.strip_width * g.strip_thickness,
-                           section_ratio=params.base_joint_section_ratio, volume_mm3=vol,
+                           section_ratio=params.base_joint_width_ratio * params.base_joint_thickness_ratio,
+                           volume_mm3=vol,
                            joints_z_mm=[0.0, l1], deformable="shown straight, moves with link1", fasteners={})))
     y0 = g.strip_thickness / 2
     relief = pet_relief(g, params)

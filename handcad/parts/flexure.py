@@ -3,30 +3,43 @@
 Local link frame (handcad.design.kinematics finger frame): X flexion axis, Y dorsal,
 Z along the straight finger, origin at the base joint. The strip is centred on
 the Y = 0 sandwich plane. The base joint's section is narrowed by side notches
-over the free flexure length so that it is ``base_joint_section_ratio`` of
-the distal joint's (bending stiffness scales with width: the base bends first).
+and thinned by a notch in each face (alike, so its neutral plane stays on Y = 0)
+over the free flexure length: ``base_joint_width_ratio`` x ``base_joint_thickness_ratio``
+of the strip's section, and its bending stiffness (w t^3) 0.6 x 0.6^3 = 0.13 of the
+distal joint's TPU: the base bends first. The strip prints dorsal face down: the
+dorsal notch is a recess 0.24 mm deep in the bed face, a short bridge over it.
 """
 from __future__ import annotations
 
 from handcad.parts.geometry import box, cut
 
 
-def strip_shape(width, thickness, z0, z1, notch_centre, notch_length, notch_width):
-    """Strip from z0 to z1, width along X, thickness along Y; one narrowed section at notch_centre.
+def strip_shape(width, thickness, z0, z1, notch_centre, notch_length, notch_width, notch_thickness=None):
+    """Strip from z0 to z1, width along X, thickness along Y; one thinned section at notch_centre.
 
-    ``notch_width`` is the remaining width at the narrowed section (None: no notch).
+    ``notch_width`` / ``notch_thickness`` are the remaining width / thickness at the thinned section
+    (None: not thinned that way; both None: no notch).
     """
     s = box(-width / 2, width / 2, -thickness / 2, thickness / 2, z0, z1)
-    if notch_width is None:
+    if notch_width is None and notch_thickness is None:
         return s
     zn0, zn1 = notch_centre - notch_length / 2, notch_centre + notch_length / 2
-    over = 1.0  # the notch tools reach past the strip sides
-    left = box(-width / 2 - over, -notch_width / 2, -thickness, thickness, zn0, zn1)
-    right = box(notch_width / 2, width / 2 + over, -thickness, thickness, zn0, zn1)
-    return cut(s, left, right)
+    over = 1.0  # the notch tools reach past the strip's sides and faces
+    wn = width if notch_width is None else notch_width
+    tn = thickness if notch_thickness is None else notch_thickness
+    tools = []
+    if wn < width:
+        tools += [box(-width / 2 - over, -wn / 2, -thickness, thickness, zn0, zn1),
+                  box(wn / 2, width / 2 + over, -thickness, thickness, zn0, zn1)]
+    if tn < thickness:
+        tools += [box(-width, width, tn / 2, thickness, zn0, zn1), box(-width, width, -thickness, -tn / 2, zn0, zn1)]
+    return cut(s, *tools) if tools else s
 
 
-def strip_volume(width, thickness, length, notch_length, notch_width):
-    """Analytic volume of :func:`strip_shape`: L W T minus the two side notches."""
-    removed = 0.0 if notch_width is None else notch_length * (width - notch_width) * thickness
-    return length * width * thickness - removed
+def strip_volume(width, thickness, length, notch_length, notch_width, notch_thickness=None):
+    """Analytic volume of :func:`strip_shape`: L W T minus the notched ring round the thinned section."""
+    if notch_width is None and notch_thickness is None:
+        return length * width * thickness
+    wn = width if notch_width is None else notch_width
+    tn = thickness if notch_thickness is None else notch_thickness
+    return length * width * thickness - notch_length * (width * thickness - wn * tn)

@@ -25,9 +25,15 @@ class PartParams:
     # flexure joints
     joint_gap: float = LINK.joint_gap     # 3 mm free flexure length between link ends, at the strip plane
     joint_stop_margin_deg: float = LINK.stop_margin_deg   # 2 deg: a wedge opens this much beyond half the range
-    base_joint_section_ratio: float = 0.6  # base-joint strip section / distal-joint strip section
+    # The base joint bends first (the paper's Fig. 7e: "we decreased the stiffness of the flexure joint at the base
+    # ... by removing some material from the Ninjaflex part"). Closing freely with equal cable arms, the base
+    # reaches half of its 110 deg before the distal joint a tenth of its 120 deg when K_base / K_distal < 0.218
+    # ((0.1 x 120) / (0.5 x 110)); the strip is thinned in width and thickness at the base joint (TPU alone
+    # 0.6 x 0.6^3 = 0.13 of the strip's stiffness) and the PET relief sized for the target below.
+    base_joint_width_ratio: float = 0.6   # strip width at the base joint / the strip's width
+    base_joint_thickness_ratio: float = 0.6   # strip thickness at the base joint / the strip's (both faces alike)
     pet_relief_rail: float = 0.8          # PET side rails left across the base joint's window (each, at most)
-    base_stiffness_ratio_target: float = 0.55   # K_base / K_distal the PET relief is sized for (the check's limit 0.6)
+    base_stiffness_ratio_target: float = 0.19   # K_base / K_distal the PET relief is sized for (< 0.218, above)
     strip_side_clearance: float = 0.3     # strip/PET pocket, each side
     strip_mount_length: float = 10.0      # strip length clamped in the palm column
     tip_wall: float = 2.0                 # shell material beyond the strip end at the tip
@@ -87,9 +93,15 @@ class PartParams:
             v = getattr(self, f.name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
                 raise InputError(f"params.{f.name}", v, "must be a finite non-negative number")
-        if not 0.05 <= self.base_joint_section_ratio < 1.0:
-            raise InputError("params.base_joint_section_ratio", self.base_joint_section_ratio,
+        if not 0.05 <= self.base_joint_width_ratio <= 1.0:
+            raise InputError("params.base_joint_width_ratio", self.base_joint_width_ratio,
                              "must be in 0.05..1 (the base joint is the thinner one)")
+        if not 0.3 <= self.base_joint_thickness_ratio <= 1.0:
+            raise InputError("params.base_joint_thickness_ratio", self.base_joint_thickness_ratio,
+                             "must be in 0.3..1 (the base joint is the thinner one)")
+        if self.base_joint_width_ratio * self.base_joint_thickness_ratio >= 1.0:
+            raise InputError("params.base_joint_width_ratio", self.base_joint_width_ratio,
+                             "with base_joint_thickness_ratio 1, must be < 1 (the base joint is the thinner one)")
         if not 0.05 <= self.base_stiffness_ratio_target <= 1.0:
             raise InputError("params.base_stiffness_ratio_target", self.base_stiffness_ratio_target, "must be in 0.05..1")
         if not 0.1 <= self.servo_travel_use <= 1.0:

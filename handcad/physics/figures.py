@@ -134,10 +134,11 @@ def _fallback_joints(design, digit, meta, E) -> list[Joint]:
         z = [float(v) for v in strip.get("joints_z_mm", [0.0, design.fingers[digit].l1])]
         names, ranges = ["base", "distal"], [tuple(jr.finger_proximal), tuple(jr.finger_distal)]
         widths = [float(strip.get("base_joint_width_mm") or w), w]
+    thick = [float(strip.get("base_joint_thickness_mm") or t), t] if digit != "thumb" else [t]
     out = []
     pet_widths = [float(pet.get("base_joint_width_mm") or w), w]      # across the PET's window at a finger's base
-    for n, zz, rg, ws, wp in zip(names, z, ranges, widths, pet_widths):
-        layers = [(E["tpu"], ws, t)] + ([(E["pet"], wp, t_pet)] if t_pet > 0 else [])
+    for n, zz, rg, ws, ts, wp in zip(names, z, ranges, widths, thick, pet_widths):
+        layers = [(E["tpu"], ws, ts)] + ([(E["pet"], wp, t_pet)] if t_pet > 0 else [])
         out.append(Joint(n, zz, rg, arm, joint_stiffness(layers, L), L))
     return out
 

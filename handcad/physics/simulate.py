@@ -62,7 +62,9 @@ def trial(scenes, sm, obj, size, mass_g, assisted, proto) -> dict:
 
 
 def flexion_order(sm, scenes, proto) -> dict:
-    """Fingers closing freely: time at which the proximal joint reaches half its range and the distal a tenth."""
+    """Fingers closing freely (nothing in reach), the servos moving as the calibration commands them: per
+    finger, the time at which the proximal joint reaches half its range and the distal a tenth
+    (``proximal_first``: the paper's Fig. 7e)."""
     import mujoco
     sc = scenes["cylinder"]
     sc.set_object([10.0, 10.0], 1.0)
@@ -77,7 +79,8 @@ def flexion_order(sm, scenes, proto) -> dict:
              for name, (digit, joint, (lo, hi)) in sm.joints.items() if joint in ("base", "distal")
              for frac in ((0.5,) if joint == "base" else (0.1,))]
     first, diverged = {}, False
-    while d.time < float(proto["close_s"]):
+    t_end = drv.end_s + float(proto["settle_s"])              # the slowest move ended, and a moment more
+    while d.time < t_end and len(first) < len(marks):
         drv.apply(d, d.time)
         try:
             T.step(m, d)

@@ -2,8 +2,10 @@
 its pose put back every step when assisted, free when not; no gravity), the object is let go, gravity comes on, and it is held
 when it stays within the protocol's tolerance of where gravity found it for the hold time.
 
-Servos move at their speed (the datasheet's at the supply voltage, capped by controller.toml's commanded
-speed): the thumb first, the fingers ``thumb_lead_s`` later (grasps.toml), as the servo driver does.
+Servos move as the Maestro moves them (:mod:`handcad.control.motion`): at most their speed (the datasheet's at
+the supply voltage, and the calibration's commanded speed limit), ramping up and down at the calibration's
+acceleration limit; the thumb first, the fingers ``thumb_lead_s`` later (grasps.toml), as the servo driver does.
+The hand closes for the protocol's ``close_s`` or until the slowest move has ended, whichever is later.
 The grasp's digits are commanded to their calibrated closed end, the others to the preset's share.
 """
 from __future__ import annotations
@@ -12,6 +14,7 @@ import math
 
 import numpy as np
 
+from handcad.control import motion as MOTION
 from handcad.core import templates
 from handcad.physics.force import GRASP_KIND
 from handcad.physics.mjcf import MM
@@ -71,19 +74,23 @@ class Driver:
         d0 = mujoco.MjData(m)
         mujoco.mj_forward(m, d0)
         cal = (sm.info.get("calibration") or {}).get("servos", {})
-        self.rows = []                                  # (actuator id, open length, excursion m, share, start s, duration s)
+        self.rows = []              # (actuator id, open length, excursion m, share, start s, turn deg, deg/s, deg/s^2)
         for servo, acts in sm.actuators.items():
             if servo == "thumb_abduction":
                 continue
             share = 1.0 if any(dg in digits for dg in SERVO_DIGITS[servo]) else float(preset[servo])
             exc = float(cal[servo]["excursion_mm"]) * MM if servo in cal else None
             turn = math.degrees(exc / (sm.hand.pulley_radius_mm[servo] * MM)) if exc else 60.0
-            speed = min(sm.hand.servos[servo].speed_deg_s, cap)
+            c = cal.get(servo) or {}
+            pulses = (c.get("pulse_min_us"), c.get("pulse_max_us"), c.get("travel_deg"))
+            limit = MOTION.speed_deg_s(c.get("speed_limit", 0), *pulses) if all(pulses) else None
+            speed = min(sm.hand.servos[servo].speed_deg_s, cap, limit or cap)
+            accel = MOTION.accel_deg_s2(c.get("accel_limit", 0), *pulses) if all(pulses) else None
             start = 0.0 if servo == "thumb_flexion" else float(timing["thumb_lead_s"])
             for a in acts:
                 k = m.actuator(a["actuator"]).id
-                self.rows.append((k, float(d0.actuator_length[k]), exc, share, start,
-                                  max(share * turn / speed, 1e-3)))
+                self.rows.append((k, float(d0.actuator_length[k]), exc, share, start, share * turn, speed, accel))
+        self.end_s = max((r[4] + MOTION.move_time_s(r[5], r[6], r[7]) for r in self.rows), default=0.0)
         lo, hi = sm.hand.design.joint_ranges.thumb_abduction
         frac = float(preset["thumb_abduction"])
         self.abduction = math.radians((hi - frac * (hi - lo)) - 0.5 * (lo + hi))
@@ -94,13 +101,12 @@ class Driver:
     def start(self, d) -> None:
         d.qpos[self.ab_q] = self.abduction
         d.ctrl[self.ab_act] = self.abduction
-        for k, L0, _, _, _, _ in self.rows:
+        for k, L0, *_ in self.rows:
             d.ctrl[k] = L0
 
     def apply(self, d, t: float) -> None:
-        for k, L0, exc, share, start, dur in self.rows:
-            u = min(max((t - start) / dur, 0.0), 1.0)
-            d.ctrl[k] = L0 - u * share * exc
+        for k, L0, exc, share, start, turn, speed, accel in self.rows:
+            d.ctrl[k] = L0 - MOTION.fraction_done(turn, speed, accel, t - start) * share * exc
 
 
 def run_until(scene, driver, t_end: float, pin=None) -> None:
@@ -129,7 +135,7 @@ def close(scene, driver, assisted: bool, proto: dict) -> None:
     if driver.power:
         seat_on_palm(scene, float(proto["clearance_mm"]))
     obj = clear_start(scene, float(proto["clearance_mm"]))
-    run_until(scene, driver, float(proto["close_s"]), obj if assisted else None)
+    run_until(scene, driver, max(float(proto["close_s"]), driver.end_s), obj if assisted else None)
 
 
 def seat_on_palm(scene, clearance_mm: float, reach_mm: float = 150.0) -> None:
