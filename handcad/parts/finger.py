@@ -176,7 +176,9 @@ def pet_relief(g: LinkGeom, params, materials=None):
     TPU and PET moduli from templates/materials.toml) at ``params.base_stiffness_ratio_target``: on a narrow
     strip (small hands, whose screws take most of the width) two 0.8 mm rails are most of the sheet, and the
     PET alone would make the base joint as stiff as 0.72 x the distal one. The kept width is two rails
-    around a window when the window is at least ``PET_WINDOW_MIN`` wide, else one central bridge.
+    around a window when the window is at least ``PET_WINDOW_MIN`` wide, else one central bridge. Where even
+    ``PET_KEEP_MIN`` is more than the target allows (the narrowest strips), that much is kept and the ratio
+    ends a little above the target.
     """
     from handcad.design.flexure import layer_stiffness
     from handcad.parts.digits.catalogue import flexure_materials
@@ -193,11 +195,12 @@ def pet_relief(g: LinkGeom, params, materials=None):
     if keep >= w:
         return None
     keep = min(keep, w - PET_WINDOW_MIN)       # a relief is cut at least a few kerfs wide (more relief, softer)
-    if keep < PET_KEEP_MIN:
+    if keep < PET_KEEP_MIN:                    # the narrowest strips: the least PET that survives handling, and
+        keep = PET_KEEP_MIN                    # the ratio a little above the target (the check reports it)
+    if w - keep < PET_WINDOW_MIN:
         raise InputError("params.base_stiffness_ratio_target", params.base_stiffness_ratio_target,
-                         f"leaves {max(keep, 0.0):.2f} mm of PET across the base joint of a {w:.2f} mm strip; "
-                         f"needs >= {PET_KEEP_MIN} mm (raise the target or thin the strip more: params.base_joint_width_ratio, "
-                         "base_joint_thickness_ratio)")
+                         f"a {w:.2f} mm strip leaves no window of {PET_WINDOW_MIN} mm beside {PET_KEEP_MIN} mm of PET "
+                         "across the base joint")
     kind = "rails" if w - keep >= PET_WINDOW_MIN and keep / 2 >= PET_KEEP_MIN else "bridge"
     return (-gap / 2, gap / 2, kind, keep)
 

@@ -2,12 +2,13 @@
 
 Local link frame (handcad.design.kinematics finger frame): X flexion axis, Y dorsal,
 Z along the straight finger, origin at the base joint. The strip is centred on
-the Y = 0 sandwich plane. The base joint's section is narrowed by side notches
-and thinned by a notch in each face (alike, so its neutral plane stays on Y = 0)
-over the free flexure length: ``base_joint_width_ratio`` x ``base_joint_thickness_ratio``
-of the strip's section, and its bending stiffness (w t^3) 0.6 x 0.6^3 = 0.13 of the
-distal joint's TPU: the base bends first. The strip prints dorsal face down: the
-dorsal notch is a recess 0.24 mm deep in the bed face, a short bridge over it.
+the Y = 0 sandwich plane. The base joint's section is thinned over the free flexure
+length by a notch in each face (alike, so its neutral plane stays on Y = 0) to
+``base_joint_thickness_ratio`` of the strip's thickness, and narrowed by side notches
+to ``base_joint_width_ratio`` of its width (1 by default: not narrowed); its bending
+stiffness (w t^3) is 0.55^3 = 0.17 of the distal joint's TPU: the base bends first.
+The strip prints dorsal face down: the dorsal notch is a recess 0.27 mm deep in the
+bed face, a short bridge over it.
 """
 from __future__ import annotations
 

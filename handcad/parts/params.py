@@ -28,10 +28,11 @@ class PartParams:
     # The base joint bends first (the paper's Fig. 7e: "we decreased the stiffness of the flexure joint at the base
     # ... by removing some material from the Ninjaflex part"). Closing freely with equal cable arms, the base
     # reaches half of its 110 deg before the distal joint a tenth of its 120 deg when K_base / K_distal < 0.218
-    # ((0.1 x 120) / (0.5 x 110)); the strip is thinned in width and thickness at the base joint (TPU alone
-    # 0.6 x 0.6^3 = 0.13 of the strip's stiffness) and the PET relief sized for the target below.
-    base_joint_width_ratio: float = 0.6   # strip width at the base joint / the strip's width
-    base_joint_thickness_ratio: float = 0.6   # strip thickness at the base joint / the strip's (both faces alike)
+    # ((0.1 x 120) / (0.5 x 110)). The strip is thinned at the base joint in thickness (bending stiffness goes
+    # with t^3: 0.55^3 = 0.17 of the strip's, while the section keeps 0.55 of its area and all of its width,
+    # so its strength and its lateral stiffness) and the PET relief is sized for the target below.
+    base_joint_width_ratio: float = 1.0   # strip width at the base joint / the strip's width (1: not narrowed)
+    base_joint_thickness_ratio: float = 0.55  # strip thickness at the base joint / the strip's (both faces alike)
     pet_relief_rail: float = 0.8          # PET side rails left across the base joint's window (each, at most)
     base_stiffness_ratio_target: float = 0.19   # K_base / K_distal the PET relief is sized for (< 0.218, above)
     strip_side_clearance: float = 0.3     # strip/PET pocket, each side
