@@ -16,7 +16,7 @@ else
 PROFILE := adult
 endif
 SEED ?= 0
-SIDE ?= right
+SIDE ?=
 REDO ?= 0
 SLICE ?= 0
 
@@ -40,7 +40,7 @@ venv: $(STAMP) ## create .venv and install handcad with its test tools
 OUTDIR := out/$(PROFILE)$(if $(filter left,$(SIDE)),_left,)
 
 parts: $(STAMP) ## optimize (or reuse) and export the part set: make parts [USER=child] [SIDE=left] [REDO=1] [SLICE=1]
-	$(PY) -m handcad parts --user $(PROFILE) --seed $(SEED) --side $(SIDE) $(if $(filter 1,$(REDO)),--redo,) $(if $(filter 1,$(SLICE)),--slice,) --out $(OUTDIR)
+	$(PY) -m handcad parts --user $(PROFILE) --seed $(SEED) $(if $(SIDE),--side $(SIDE),) $(if $(filter 1,$(REDO)),--redo,) $(if $(filter 1,$(SLICE)),--slice,) --out $(OUTDIR)
 
 test: $(STAMP) ## run the test suite on every core (pytest-xdist; about 11 minutes on a 2-core machine, the venv included)
 	$(PY) -m pytest -q -n auto --dist worksteal

@@ -1,11 +1,11 @@
 """The v1 fingers' claim "the base joint bends first", measured on their strip and PET meshes when a set has
 no assembly record: ``stiffness`` per joint and ``stiffness_ratio`` K_base / K_distal <= 0.6 per finger.
 
-The strip thinned at the base joint (to 0.55 of its thickness: its TPU 0.17 of the strip's stiffness) and the
-PET sheet's relief across it (parts/pet.py, sized by parts/finger.py's ``pet_relief`` for K_base /
+The strip thinned at the base joint (to 0.6 of its width and by one 0.2 mm print layer off each face, to 0.8 mm:
+its TPU 0.18 of the strip's stiffness) and the PET sheet's relief across it (parts/pet.py, sized by parts/finger.py's ``pet_relief`` for K_base /
 K_distal = 0.19, under the 0.218 at which a freely closing finger bends its base first) are what make it hold:
-without them (the broken input: the strip narrowed to 0.6 of its width instead, rails as wide as the strip and
-a target the relief never has to meet) the PET is 43 % of the base joint's stiffness and the ratio is 0.72. On
+without them (the broken input: the strip narrowed only, rails as wide as the strip and a target the relief
+never has to meet) the PET is 43 % of the base joint's stiffness and the ratio is 0.72. On
 a narrow strip (a small hand's finger, its screws taking most of the width) the relief keeps one central
 bridge."""
 from types import SimpleNamespace
@@ -44,17 +44,17 @@ def test_relieved_pet_lets_the_base_joint_bend_first():
     ratio = _rows(rep, "stiffness_ratio")["index"]
     assert ratio.ok and ratio.figure == pytest.approx(0.19, abs=0.005)
     k = _rows(rep, "stiffness")
-    # hand computation, E w t^3 / 12 / L per layer, L = 3 mm: TPU 12 MPa x 4.6 mm x 1.2^3 (at the base 4.6 mm x
-    # 0.66^3), PET 4800 MPa x 4.6 mm x 0.125^3 (at the base two rails, 1.114 mm in all)
+    # hand computation, E w t^3 / 12 / L per layer, L = 3 mm: TPU 12 MPa x 4.6 mm x 1.2^3 (at the base 0.6 x 4.6
+    # mm x 0.8^3), PET 4800 MPa x 4.6 mm x 0.125^3 (at the base two rails, 0.998 mm in all)
     tpu = lambda w, t: 12.0 * w * t ** 3 / 12 / 3.0
     pet = lambda w: 4800.0 * w * 0.125 ** 3 / 12 / 3.0
     assert k["index_distal"].figure == pytest.approx(tpu(4.6, 1.2) + pet(4.6), rel=0.01)
-    assert k["index_base"].figure == pytest.approx(tpu(4.6, 0.66) + pet(1.114), rel=0.01)
+    assert k["index_base"].figure == pytest.approx(tpu(0.6 * 4.6, 0.8) + pet(0.998), rel=0.01)
 
 
 def test_unrelieved_pet_fails_the_ratio():
     rep = parts_stiffness_checks(_index_model(PartParams(pet_relief_rail=2.3, base_stiffness_ratio_target=1.0,
-                                                         base_joint_width_ratio=0.6, base_joint_thickness_ratio=1.0)),
+                                                         base_joint_layers_off=0)),
                                  Limits())
     ratio = _rows(rep, "stiffness_ratio")["index"]
     assert not ratio.ok and ratio.figure == pytest.approx(0.72, abs=0.01)
@@ -103,8 +103,9 @@ def test_the_pet_outline_is_the_cut_sheet(width):
 
 
 def test_the_strip_is_thinned_in_thickness_at_the_base_joint_only():
-    """The section the check measures on the mesh: 4.6 mm by 0.66 mm at the base joint, 4.6 x 1.2 at the distal
-    one; 0.66 mm is above the flexure wall minimum the parts stage keeps."""
+    """The section the check measures on the mesh: 0.6 x 4.6 mm by 0.8 mm at the base joint (one 0.2 mm TPU layer
+    off each face: the notch ends on layer boundaries, so it prints as drawn), 4.6 x 1.2 at the distal one; 0.8 mm
+    is above the flexure wall minimum the parts stage keeps."""
     from handcad.check.limits import FLEXURE_MIN_WALL_MM
     from handcad.check.stiffness import section
     from handcad.core.mesh import to_manifold
@@ -116,18 +117,25 @@ def test_the_strip_is_thinned_in_thickness_at_the_base_joint_only():
     frame = kinematics.finger_base2world(model.design, "index")
     man = to_manifold(strip.mesh_world)
     w, t, n = section(man, frame, 0.0)
-    assert (w, t, n) == (pytest.approx(4.6, abs=1e-3), pytest.approx(0.66, abs=1e-3), 1)
+    assert (w, t, n) == (pytest.approx(0.6 * 4.6, abs=1e-3), pytest.approx(0.8, abs=1e-3), 1)
+    # printed (the strip as its STL stands on the bed) every face lies on a 0.2 mm layer boundary: 0, 0.2 (the
+    # dorsal notch's roof), 1.0 (the palmar notch's floor) and 1.2
+    from handcad.core.mesh import transformed
+    z = transformed(strip.mesh_world, strip.print_transform).vertices[:, 2]
+    z = z - z.min()
+    assert sorted({round(float(v), 6) for v in z}) == [0.0, 0.2, 1.0, 1.2]
     w, t, n = section(man, frame, model.design.fingers["index"].l1)
     assert (w, t) == (pytest.approx(4.6, abs=1e-3), pytest.approx(1.2, abs=1e-3))
-    assert strip.meta["base_joint_thickness_mm"] == pytest.approx(0.66)
-    with pytest.raises(Exception, match="base_joint_thickness_ratio"):
-        finger_geometries(D.paper_design(), PartParams(base_joint_thickness_ratio=0.4), load_hardware())
+    assert strip.meta["base_joint_thickness_mm"] == pytest.approx(0.8)
+    with pytest.raises(Exception, match="base_joint_layers_off = 2: thins the 1.2 mm strip to 0.40 mm"):
+        finger_geometries(D.paper_design(), PartParams(base_joint_layers_off=2), load_hardware())
 
 
-@pytest.mark.parametrize("width", [10.45, 10.6])
+@pytest.mark.parametrize("width", [10.4, 10.6])
 def test_the_narrowest_strips_keep_the_least_pet_and_stay_under_the_flexion_order_ratio(width):
-    """1.05 and 1.2 mm strips: 0.3 mm of PET (PET_KEEP_MIN) is more than the 0.19 target allows; they keep it and
-    end at 0.204 and 0.192, still under 0.218 (the base bends first), rather than being refused."""
+    """1.0 mm (the narrowest link_geom builds) and 1.2 mm strips: 0.3 mm of PET (PET_KEEP_MIN) is more than the 0.19
+    target allows; they keep it and end at 0.216 and 0.200, still under 0.218 (the base bends first), rather
+    than being refused."""
     from handcad.parts.finger import PET_KEEP_MIN
     model = _index_model(PartParams(finger_width=width))
     assert model.parts["index_pet"].meta["base_joint_width_mm"] == pytest.approx(PET_KEEP_MIN)

@@ -157,7 +157,7 @@ def test_thumb_thickness_and_lengths(adult):
 def test_strip_volume_continuity_and_section_ratio(which, request):
     d, parts = request.getfixturevalue(which)
     pp = PartParams()
-    ratio = pp.base_joint_width_ratio * pp.base_joint_thickness_ratio
+    ratio = pp.base_joint_width_ratio * (1.2 - 2 * 0.2 * pp.base_joint_layers_off) / 1.2   # 0.2 mm TPU layers
     for f in FINGERS:
         p = parts[f"{f}_flexure"]
         m = p.meta

@@ -94,6 +94,9 @@ def test_a_left_hands_servos_turn_the_other_way(child_set, child_left):
         assert cl[s]["open"]["angle_deg"] == cr[s]["open"]["angle_deg"]
         assert cl[s]["closed"]["angle_deg"] == cr[s]["closed"]["angle_deg"]
         assert cl[s]["open"]["pulse_us"] != cr[s]["open"]["pulse_us"]
+        # the right hand closes with a rising pulse (cable_direction 1), the left one with a falling one
+        assert (cl[s]["closed"]["pulse_us"] - cl[s]["open"]["pulse_us"]) * \
+            (cr[s]["closed"]["pulse_us"] - cr[s]["open"]["pulse_us"]) < 0, s
 
 
 def test_handcad_check_reads_a_left_set_in_the_right_hands_frame(child_set, child_left):
@@ -130,3 +133,43 @@ def test_a_bad_side_is_refused_at_once_by_the_commands(tmp_path):
     r = run("optimize", "--user", "child", "--side", "both", "-o", tmp_path / "o.json")
     assert r.returncode == 2 and "--side: invalid choice: 'both'" in r.stderr
     assert not (tmp_path / "o.json").exists()
+
+
+def test_the_left_sets_step_is_the_mirror_of_the_right(child_set, child_left):
+    import cadquery as cq
+    bb = {n: cq.importers.importStep(str(f / "hand.step")).val().BoundingBox() for n, f in
+          (("r", child_set), ("l", child_left))}
+    r, l_ = bb["r"], bb["l"]
+    assert (l_.xmin, l_.xmax) == (pytest.approx(-r.xmax, abs=1e-3), pytest.approx(-r.xmin, abs=1e-3))
+    assert (l_.ymin, l_.ymax, l_.zmin, l_.zmax) == pytest.approx((r.ymin, r.ymax, r.zmin, r.zmax), abs=1e-3)
+
+
+def test_simulating_the_other_side_keeps_the_folders_own_results(child_left, tmp_path):
+    import shutil
+    from handcad.check.integrity import check_files
+    from handcad.physics import model as PM
+    from handcad.physics import simulate as SIM
+    folder = tmp_path / "set"
+    shutil.copytree(child_left, folder)
+    before = (folder / "performance.json").read_bytes()
+    sm = PM.build(folder, "right")                      # a left set's mirror image: a right hand
+    SIM.write_results(folder, {"stand-in": True}, sm)
+    assert (folder / "performance.json").read_bytes() == before
+    assert json.loads((folder / "sim/right/performance.json").read_text())["simulation"] == {"stand-in": True}
+    assert (folder / "sim/right/hand.xml").is_file() and not (folder / "sim/hand.xml").exists()
+    assert check_files(folder, json.loads((folder / "manifest.json").read_text())).ok
+
+
+def test_make_parts_reuses_a_left_design_for_the_left_and_not_for_the_right(tmp_path, monkeypatch):
+    from handcad.optimize import run as R
+    made = []
+    monkeypatch.setattr(R, "optimize", lambda prof, **kw: made.append(kw["side"]) or "optimized")
+    d = D.loads(D.dumps(D.paper_design())).with_(side="left")
+    prof = R.resolve_profile("adult")
+    d = d.with_(name="adult", profile=D.profile_ref(prof), optimizer={"seed": 0})
+    monkeypatch.setattr(R, "load_design", lambda path: d)
+    (tmp_path / "opt.json").write_text(D.dumps(d))
+    notes = []
+    assert R.design_for_user("adult", 0, False, tmp_path, note=notes.append, side="left") is d
+    assert R.design_for_user("adult", 0, False, tmp_path, note=notes.append, side="right") == "optimized"
+    assert made == ["right"] and "side left" in notes[0] and "side right" in notes[0]

@@ -1,6 +1,7 @@
 """``handcad parts`` and ``handcad export``: build, check and write a design's part set, and say what was written."""
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -13,8 +14,8 @@ def register(subparsers) -> None:
     m = subparsers.add_parser("parts", help="optimize (or reuse) and export a user's part set (make parts)")
     m.add_argument("--user", default="adult", help="profile name, default adult (handcad profiles lists them)")
     m.add_argument("--seed", type=SEED, default=0, help="random seed of the optimization (default 0)")
-    m.add_argument("--side", choices=SIDES, default="right",
-                   help="the hand to build: right (default) or left, its mirror image")
+    m.add_argument("--side", choices=SIDES, default=None,
+                   help="the hand to build: right or left (its mirror image); default OUT/opt.json's, else right")
     m.add_argument("--redo", action="store_true", help="optimize again even if OUT/opt.json exists")
     m.add_argument("--out", required=True, help="the export folder to write, e.g. out/adult")
     m.add_argument("--force", action="store_true", help="publish even if checks fail")
@@ -43,13 +44,14 @@ def cmd_parts(args) -> int:
     from handcad.optimize.run import design_for_user
 
     prepare_out(args.out)                                  # before minutes of optimizing
+    side = args.side or _existing_side(Path(args.out))
     callback, finish = optimize_progress(not args.quiet)
     exporting = export_accept(lambda d: export_set_staged(d, args.out, force=args.force, slice=args.slice,
                                                           quiet=args.quiet),
                               **({"label": "handcad.parts.buildable.refusal (export forced)"} if args.force else {}))
     accept, finished = after_optimizing(exporting, finish, quiet=args.quiet)
     design = design_for_user(args.user, args.seed, args.redo, Path(args.out), progress=callback, note=_note,
-                             accept=accept, side=args.side)
+                             accept=accept, side=side)
     finished()
     m = exporting.manifest
     if m is None:                                          # OUT/opt.json was reused: exported as it is
@@ -61,6 +63,14 @@ def cmd_parts(args) -> int:
                   "and publishes the GA's best design whose checks pass")
             raise
     return report_written(m, args.out)
+
+
+def _existing_side(out: Path) -> str:
+    """The side of an existing OUT/opt.json (so a re-run without --side keeps a left hand left), else right."""
+    try:
+        return json.loads((out / "opt.json").read_text(encoding="utf-8")).get("side") or "right"
+    except (OSError, ValueError, AttributeError):
+        return "right"                     # no file, or one design_for_user refuses with its own message
 
 
 def cmd_export(args) -> int:

@@ -252,7 +252,7 @@ def from_dict(data: object, source: str | None = None) -> HandDesign:
     for key in ("optimizer", "objective"):
         if data.get(key) is not None and not isinstance(data[key], dict):
             raise InputError(key, data[key], "must be an object or null", src)
-    side = data.get("side", "right")           # files written before handed designs are right hands
+    side = data.get("side") or "right"         # files written before handed designs (or null) are right hands
     if side not in SIDES:
         raise InputError("side", side, f"must be one of {', '.join(SIDES)}", src)
     return HandDesign(name=name, fingers=fingers, arc=arc, orientation=orientation, thumb=thumb,

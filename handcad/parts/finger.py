@@ -67,6 +67,19 @@ class LinkGeom:
         return self.half * math.tan(math.radians(self.wedge_deg[joint]))
 
 
+def tpu_layer_mm() -> float:
+    """The TPU print layer (materials.toml [tpu.print]); the base joint's notch is whole layers from each face, so
+    the first layer must be as thick as the others."""
+    from handcad.core.catalogue import material
+    pr = material("tpu").get("print", {})
+    layer = float(pr.get("layer_height_mm", 0.2))
+    first = float(pr.get("first_layer_height_mm", layer))
+    if abs(first - layer) > 1e-9:
+        raise InputError("materials.tpu.print.first_layer_height_mm", first,
+                         f"must equal layer_height_mm {layer:g}: the base joint is thinned by whole layers from each face")
+    return layer
+
+
 def link_geom(thickness, width, ranges_hi_deg, params, hw, thinned: bool, field: str) -> LinkGeom:
     """Derive a link cross-section from the part parameters and the hardware; InputError if it cannot fit."""
     scr = hw.finger_screw
@@ -80,16 +93,17 @@ def link_geom(thickness, width, ranges_hi_deg, params, hw, thinned: bool, field:
     ch_y = -(t / 2 + params.cable_wall + ch_d / 2)
     if -ch_y + ch_d / 2 + params.cable_wall > thickness / 2:
         raise InputError(field, thickness, "too thin for the strip, the cable channel and its walls")
-    if thinned and t * params.base_joint_thickness_ratio < FLEXURE_MIN_THICKNESS_MM:
-        raise InputError("params.base_joint_thickness_ratio", params.base_joint_thickness_ratio,
-                         f"thins the {t:g} mm strip to {t * params.base_joint_thickness_ratio:.2f} mm at the base joint; "
+    t_base = t - 2 * params.base_joint_layers_off * tpu_layer_mm() if thinned else t
+    if t_base < FLEXURE_MIN_THICKNESS_MM - 1e-9:
+        raise InputError("params.base_joint_layers_off", params.base_joint_layers_off,
+                         f"thins the {t:g} mm strip to {t_base:.2f} mm at the base joint; "
                          f"needs >= {FLEXURE_MIN_THICKNESS_MM} mm of TPU")
     wedges = tuple(wedge_deg(hi, link_section(params)) for hi in ranges_hi_deg)
     if max(wedges) >= 85.0:
         raise InputError("joint_ranges", ranges_hi_deg, "joint range too wide for a wedge gap (< 162 deg)")
     return LinkGeom(thickness=thickness, width=width, gap=params.joint_gap, strip_width=strip_w,
                     strip_thickness=t, base_notch_width=strip_w * params.base_joint_width_ratio if thinned else None,
-                    base_notch_thickness=t * params.base_joint_thickness_ratio if thinned else None,
+                    base_notch_thickness=t_base if thinned else None,
                     pet_thickness=hw.pet_thickness_mm, pocket_width=strip_w + 2 * params.strip_side_clearance,
                     channel_diameter=ch_d, channel_y=ch_y, screw_x=screw_x,
                     screw_clearance=scr.clearance_diameter_mm, screw_tap=scr.tap_diameter_mm,
@@ -238,7 +252,7 @@ def build_finger(design, finger: str, g: LinkGeom, params, hw) -> list[Part]:
                            base_joint_thickness_mm=g.base_notch_thickness,
                            base_section_mm2=g.base_notch_width * g.base_notch_thickness,
                            distal_section_mm2=g.strip_width * g.strip_thickness,
-                           section_ratio=params.base_joint_width_ratio * params.base_joint_thickness_ratio,
+                           section_ratio=params.base_joint_width_ratio * g.base_notch_thickness / g.strip_thickness,
                            volume_mm3=vol,
                            joints_z_mm=[0.0, l1], deformable="shown straight, moves with link1", fasteners={})))
     y0 = g.strip_thickness / 2

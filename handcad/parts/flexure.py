@@ -2,13 +2,14 @@
 
 Local link frame (handcad.design.kinematics finger frame): X flexion axis, Y dorsal,
 Z along the straight finger, origin at the base joint. The strip is centred on
-the Y = 0 sandwich plane. The base joint's section is thinned over the free flexure
-length by a notch in each face (alike, so its neutral plane stays on Y = 0) to
-``base_joint_thickness_ratio`` of the strip's thickness, and narrowed by side notches
-to ``base_joint_width_ratio`` of its width (1 by default: not narrowed); its bending
-stiffness (w t^3) is 0.55^3 = 0.17 of the distal joint's TPU: the base bends first.
-The strip prints dorsal face down: the dorsal notch is a recess 0.27 mm deep in the
-bed face, a short bridge over it.
+the Y = 0 sandwich plane. The base joint's section is narrowed by side notches over
+the free flexure length to ``base_joint_width_ratio`` of its width and thinned by a
+notch in each face (alike, so its neutral plane stays on Y = 0) of
+``base_joint_layers_off`` whole print layers (a slicer samples each layer at its
+mid-height, so a notch between layer boundaries would print as the next layer): its
+bending stiffness (w t^3) is 0.6 x (0.8 / 1.2)^3 = 0.18 of the distal joint's TPU,
+and the base bends first. The strip prints dorsal face down: the dorsal notch is the
+first layer left out under the joint, a 3 mm bridge over it.
 """
 from __future__ import annotations
 

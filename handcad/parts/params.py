@@ -28,11 +28,12 @@ class PartParams:
     # The base joint bends first (the paper's Fig. 7e: "we decreased the stiffness of the flexure joint at the base
     # ... by removing some material from the Ninjaflex part"). Closing freely with equal cable arms, the base
     # reaches half of its 110 deg before the distal joint a tenth of its 120 deg when K_base / K_distal < 0.218
-    # ((0.1 x 120) / (0.5 x 110)). The strip is thinned at the base joint in thickness (bending stiffness goes
-    # with t^3: 0.55^3 = 0.17 of the strip's, while the section keeps 0.55 of its area and all of its width,
-    # so its strength and its lateral stiffness) and the PET relief is sized for the target below.
-    base_joint_width_ratio: float = 1.0   # strip width at the base joint / the strip's width (1: not narrowed)
-    base_joint_thickness_ratio: float = 0.55  # strip thickness at the base joint / the strip's (both faces alike)
+    # ((0.1 x 120) / (0.5 x 110)). The strip is narrowed at the base joint and thinned by whole print layers
+    # (a slicer samples each layer at mid-height: a notch between layer boundaries prints as if it were not
+    # there), TPU 0.6 x (0.8 / 1.2)^3 = 0.18 of the strip's stiffness, and the PET relief is sized for the
+    # target below.
+    base_joint_width_ratio: float = 0.6   # strip width at the base joint / the strip's width
+    base_joint_layers_off: int = 1        # TPU print layers (materials.toml [tpu.print]) off each face there
     pet_relief_rail: float = 0.8          # PET side rails left across the base joint's window (each, at most)
     base_stiffness_ratio_target: float = 0.19   # K_base / K_distal the PET relief is sized for (< 0.218, above)
     strip_side_clearance: float = 0.3     # strip/PET pocket, each side
@@ -97,12 +98,11 @@ class PartParams:
         if not 0.05 <= self.base_joint_width_ratio <= 1.0:
             raise InputError("params.base_joint_width_ratio", self.base_joint_width_ratio,
                              "must be in 0.05..1 (the base joint is the thinner one)")
-        if not 0.3 <= self.base_joint_thickness_ratio <= 1.0:
-            raise InputError("params.base_joint_thickness_ratio", self.base_joint_thickness_ratio,
-                             "must be in 0.3..1 (the base joint is the thinner one)")
-        if self.base_joint_width_ratio * self.base_joint_thickness_ratio >= 1.0:
+        if isinstance(self.base_joint_layers_off, bool) or self.base_joint_layers_off != int(self.base_joint_layers_off):
+            raise InputError("params.base_joint_layers_off", self.base_joint_layers_off, "must be a whole number >= 0")
+        if self.base_joint_width_ratio >= 1.0 and self.base_joint_layers_off == 0:
             raise InputError("params.base_joint_width_ratio", self.base_joint_width_ratio,
-                             "with base_joint_thickness_ratio 1, must be < 1 (the base joint is the thinner one)")
+                             "with base_joint_layers_off 0, must be < 1 (the base joint is the thinner one)")
         if not 0.05 <= self.base_stiffness_ratio_target <= 1.0:
             raise InputError("params.base_stiffness_ratio_target", self.base_stiffness_ratio_target, "must be in 0.05..1")
         if not 0.1 <= self.servo_travel_use <= 1.0:

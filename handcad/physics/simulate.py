@@ -171,14 +171,17 @@ def run(folder: Path, side: str | None = None, quick: bool = False, objects=None
 
 
 def write_results(folder: Path, results: dict, sm) -> None:
-    """performance.json's "simulation" (the prediction kept), sim/hand.xml, the manifest's hash refreshed."""
+    """performance.json's "simulation" (the prediction kept), sim/hand.xml, the manifest's hash refreshed. The
+    other side's mirror image (``--side``) goes beside its model, into sim/<side>/performance.json: the folder's
+    own results stay the hand as built."""
     folder = Path(folder)
     PM.write(sm, folder)
     doc = PF.read(folder) or {}
     doc = PF.document(doc.get("design", {}).get("name", sm.hand.design.name), doc.get("design", {}).get("sha256", ""),
                       doc.get("prediction", {}), results)
     text = PF.dumps(doc)
-    write_text_atomic(folder / "performance.json", text)
+    own = sm.side == sm.hand.design.side
+    write_text_atomic(folder / "performance.json" if own else folder / "sim" / sm.side / "performance.json", text)
     refresh_manifest(folder)
 
 
