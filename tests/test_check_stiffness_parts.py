@@ -52,6 +52,18 @@ def test_relieved_pet_lets_the_base_joint_bend_first():
     assert k["index_base"].figure == pytest.approx(tpu(0.6 * 4.6, 0.8) + pet(0.998), rel=0.01)
 
 
+def test_the_base_bends_first_is_checked_on_the_meshes():
+    """``base_bends_first``: 0.190 < 0.218 (110 and 120 deg ranges) on the paper index; the strip as it was last
+    stop (narrowed only, PET relieved to 0.55: K ratio 0.52) passes ``stiffness_ratio`` (<= 0.6) and fails it."""
+    row = _rows(parts_stiffness_checks(_index_model(PartParams()), Limits()), "base_bends_first")["index"]
+    assert row.ok and row.figure == pytest.approx(0.19, abs=0.005) and row.limit == pytest.approx(12 / 55)
+    old = parts_stiffness_checks(_index_model(PartParams(base_joint_layers_off=0, base_stiffness_ratio_target=0.55)),
+                                 Limits())
+    assert _rows(old, "stiffness_ratio")["index"].ok
+    row = _rows(old, "base_bends_first")["index"]
+    assert not row.ok and row.figure == pytest.approx(0.52, abs=0.01)
+
+
 def test_unrelieved_pet_fails_the_ratio():
     rep = parts_stiffness_checks(_index_model(PartParams(pet_relief_rail=2.3, base_stiffness_ratio_target=1.0,
                                                          base_joint_layers_off=0)),

@@ -32,6 +32,10 @@ GUIDE_CONTACT_MM = 0.3           # the guide surface lies within cable_d / 2 + t
 GUIDE_CENTRE_MM = 0.5            # a guide's recorded centre agrees with its points' fillet centre
 TURN_FREE_DEG = 2.0              # a tendon may turn this much at a point without a guide
 STIFFNESS_RATIO_MAX = 0.6        # base joint stiffness / distal joint stiffness
+# "the base bends first" (the paper's Fig. 7e, issue 15's measure): closing freely, the base joint reaches this
+# fraction of its range before the distal joint reaches the next fraction of its own
+BASE_FIRST_FRACTION = 0.5
+DISTAL_LATER_FRACTION = 0.1
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,14 @@ pseudo-rigid-body model, K = sum E I / L).
 
 ``stiffness`` per digit joint (figure K in N mm/rad, limit > 0: a joint must have a section) and
 ``stiffness_ratio`` per digit with both joints: K_base / K_distal <= :data:`~handcad.check.limits.STIFFNESS_RATIO_MAX`
-(the base joint bends first, the paper's Fig. 7e).
+(the base joint is the softer one).
+
+``base_bends_first`` (a set without an assembly record: the v1 fingers, whose one cable channel gives both joints
+the same moment arm): closing freely, each joint stops where T r = K q, so the base reaches
+:data:`~handcad.check.limits.BASE_FIRST_FRACTION` of its range before the distal joint reaches
+:data:`~handcad.check.limits.DISTAL_LATER_FRACTION` of its own when K_base / K_distal < (0.1 x distal range) /
+(0.5 x base range), 0.218 for 110 and 120 deg (the paper's Fig. 7e, in statics; the simulation's closing
+adds the links' inertia).
 """
 from __future__ import annotations
 
@@ -47,6 +54,11 @@ def joint_layers(fx, model, moduli: dict) -> tuple[list, list]:
 
 
 def stiffness_checks(model, assembly, limits) -> Report:
+    return _stiffness(model, assembly, limits)[0]
+
+
+def _stiffness(model, assembly, limits) -> tuple[Report, dict]:
+    """The rows, and K per (digit, joint) in N mm/rad."""
     rep = Report()
     K = {}
     for fx in assembly.flexures:
@@ -71,7 +83,23 @@ def stiffness_checks(model, assembly, limits) -> Report:
             rep.add("stiffness_ratio", (digit,), ratio <= limits.stiffness_ratio_max, ratio, limits.stiffness_ratio_max,
                     "base/distal", f"K base {kb:.3g}, distal {kd:.3g} N mm/rad")
     rep.info["stiffness"] = {f"{d}_{j}": k for (d, j), k in sorted(K.items())}
-    return rep
+    return rep, K
+
+
+def base_first_rows(model, K: dict, rep: Report) -> None:
+    """``base_bends_first`` per finger with both joints, at equal cable moment arms (see the module's notes)."""
+    from handcad.check.limits import BASE_FIRST_FRACTION, DISTAL_LATER_FRACTION
+    jr = model.design.joint_ranges
+    span_b = jr.finger_proximal[1] - jr.finger_proximal[0]
+    span_d = jr.finger_distal[1] - jr.finger_distal[0]
+    bound = (DISTAL_LATER_FRACTION * span_d) / (BASE_FIRST_FRACTION * span_b)
+    for digit in sorted({d for d, _ in K}):
+        if (digit, "base") in K and (digit, "distal") in K and K[(digit, "distal")] > 0:
+            ratio = K[(digit, "base")] / K[(digit, "distal")]
+            rep.add("base_bends_first", (digit,), ratio < bound, ratio, bound, "K base/distal",
+                    f"closing freely the base reaches {BASE_FIRST_FRACTION:g} of {span_b:g} deg before the distal "
+                    f"joint reaches {DISTAL_LATER_FRACTION:g} of {span_d:g} deg when K_base / K_distal < {bound:.3f} "
+                    "(one cable channel: equal moment arms)")
 
 
 def parts_flexures(model) -> list:
@@ -104,4 +132,6 @@ def parts_stiffness_checks(model, limits) -> Report:
         return Report()
     mats = templates.load("materials")
     moduli = {k: float(v["modulus_mpa"]) for k, v in mats.items() if isinstance(v, dict) and "modulus_mpa" in v}
-    return stiffness_checks(model, SimpleNamespace(flexures=flexures, moduli_mpa=moduli), limits)
+    rep, K = _stiffness(model, SimpleNamespace(flexures=flexures, moduli_mpa=moduli), limits)
+    base_first_rows(model, K, rep)
+    return rep
