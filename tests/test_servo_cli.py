@@ -57,10 +57,12 @@ def test_slow_servos_report_motion_then_settle(tmp_path):
     cal = parse_calibration(sample_calibration(speed_limit=400, thumb_lead_s=0.0))   # 400 x 0.25 us / 10 ms = 10 us/ms
     with GraspController(open_driver(cal, simulate=True), cal) as hand:
         hand.open()
-        hand.grasp("small_diameter")              # index travels 1615 us at 10 us/ms: ~0.16 s
+        # index travels 1615 us at most at 10 us/ms, ramping at accel 10 (10 x 0.25 us / 10 ms / 80 ms =
+        # 3125 us/s^2): it never reaches full speed, a 2 sqrt(1615 / 3125) = 1.44 s triangle, as on the device
+        hand.grasp("small_diameter")
         assert hand.driver.is_moving()
-        assert not hand.wait_until_still(0.02)
-        assert hand.wait_until_still(1.0)
+        assert not hand.wait_until_still(0.5)
+        assert hand.wait_until_still(3.0)
 
 
 def test_unknown_preset_is_a_one_line_error(calfile, capsys):

@@ -169,3 +169,20 @@ def test_serial_open_failures_are_classified_for_servo_and_emg_ports():
     for err, why, words in cases:
         assert open_failure(err) == why, err
         assert words in str(_open_error("/dev/x", err)) and words in str(_serial_open_error("/dev/x", err))
+
+
+def test_the_emulator_ramps_at_the_acceleration_limit():
+    """A move of 1000 us at speed 40 (1000 us/s) and accel 10 (3125 us/s^2): full speed needs 320 us of ramp
+    (160 us) each way, so a trapezoid of 0.32 s up, 0.68 s at speed and 0.32 s down (1.32 s); a quarter of the
+    way through its ramp it has covered 1/16 of the ramp's 160 us."""
+    from handcad.control.emulator import MaestroEmulator
+    now = [0.0]
+    emu = MaestroEmulator(clock=lambda: now[0])
+    emu.feed(mp.set_target(0, 6000))                   # 1500 us; off -> jumps to its first target
+    emu.feed(mp.set_speed(0, 40) + mp.set_acceleration(0, 10))
+    emu.feed(mp.set_target(0, 10000))
+    at = lambda t: (now.__setitem__(0, t), emu.position(0) / 4.0)[1]
+    assert at(0.0) == 1500.0
+    assert at(0.08) == pytest.approx(1500.0 + 0.5 * 3125 * 0.08 ** 2, abs=0.5)
+    assert at(0.66) == pytest.approx(2000.0, abs=0.5)
+    assert at(1.31) < 2500.0 and at(1.33) == 2500.0 and not emu.moving(1.33)

@@ -6,9 +6,12 @@ through :class:`~handcad.control.transport.LoopbackTransport`, and
 :class:`PtyMaestro` serves it on a pseudo-terminal so the real pyserial path
 can be exercised without hardware.
 
-Motion: a target moves the channel's position at its speed limit
-(0.25 µs per 10 ms per unit; 0 = instantly). Acceleration is recorded, not modelled.
-A channel that was off jumps straight to its first target, as on the device.
+Motion: a target moves the channel's position at most at its speed limit (0.25 µs per
+10 ms per unit), ramping up and down at its acceleration limit (speed units per 80 ms),
+as :mod:`handcad.control.motion` (which the simulation replays) has it; 0 = no limit,
+both 0 = instantly. A move starts from rest (the device keeps its speed when a moving
+channel is retargeted). A channel that was off jumps straight to its first target,
+as on the device.
 
 Faults: ``silent`` (never answers), ``garbage`` (answers queries with junk),
 ``errors`` (error bits reported by the next Get Errors), ``hangup_after``
@@ -23,6 +26,7 @@ import time
 import tty
 
 from handcad.control import maestro as mp
+from handcad.control import motion
 
 _DATA_LEN = {mp.SET_TARGET: 3, mp.SET_SPEED: 3, mp.SET_ACCEL: 3, mp.GET_POSITION: 1,
              mp.GET_MOVING: 0, mp.GET_ERRORS: 0, mp.GO_HOME: 0}
@@ -47,11 +51,14 @@ class MaestroEmulator:
     # -- motion ----------------------------------------------------------------
     def position(self, ch: int, now: float | None = None) -> int:
         now = self.clock() if now is None else now
-        target, start, speed = self.targets[ch], self._from[ch], self.speeds[ch]
-        if target == 0 or start == 0 or speed == 0:
+        target, start, speed, accel = self.targets[ch], self._from[ch], self.speeds[ch], self.accels[ch]
+        if target == 0 or start == 0 or (speed == 0 and accel == 0):
             return target
-        step = speed * (now - self._t0[ch]) / 0.010
-        if abs(target - start) <= step:
+        d = abs(target - start)                                        # quarter-us
+        v = speed / motion.SPEED_PERIOD_S if speed else None          # quarter-us per s
+        a = accel / motion.SPEED_PERIOD_S / motion.ACCEL_PERIOD_S if accel else None
+        step = d * motion.fraction_done(d, v, a, now - self._t0[ch])
+        if d - step < 0.5:
             return target
         return int(start + step if target > start else start - step)
 
@@ -102,6 +109,7 @@ class MaestroEmulator:
                 self._from[ch], self._t0[ch] = self.position(ch, now), now
                 self.speeds[ch] = value
             else:
+                self._from[ch], self._t0[ch] = self.position(ch, now), now
                 self.accels[ch] = value
             return b""
         if op == mp.GO_HOME:
