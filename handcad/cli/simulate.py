@@ -7,7 +7,8 @@ from __future__ import annotations
 def register(subparsers) -> None:
     c = subparsers.add_parser("simulate", help="the paper's grasp experiments in MuJoCo on an export folder")
     c.add_argument("dir", metavar="DIR", help="an export folder (holds manifest.json)")
-    c.add_argument("--side", choices=("right", "left"), default=None,
+    from handcad.core.frames import SIDES
+    c.add_argument("--side", choices=SIDES, default=None,
                    help="simulate this side: default the folder's own (its opt.json); the other side is the "
                         "mirror image x -> -x")
     c.add_argument("--quick", action="store_true", help="the short protocol (make test's): fewer bisection steps")

@@ -215,7 +215,7 @@ def pet_relief(g: LinkGeom, params, materials=None):
         raise InputError("params.base_stiffness_ratio_target", params.base_stiffness_ratio_target,
                          f"a {w:.2f} mm strip leaves no window of {PET_WINDOW_MIN} mm beside {PET_KEEP_MIN} mm of PET "
                          "across the base joint")
-    kind = "rails" if w - keep >= PET_WINDOW_MIN and keep / 2 >= PET_KEEP_MIN else "bridge"
+    kind = "rails" if keep / 2 >= PET_KEEP_MIN else "bridge"      # the window is >= PET_WINDOW_MIN (above)
     return (-gap / 2, gap / 2, kind, keep)
 
 

@@ -28,6 +28,7 @@ import math
 
 import numpy as np
 
+from handcad.check.limits import BASE_FIRST_FRACTION, DISTAL_LATER_FRACTION
 from handcad.core import templates
 from handcad.design import kinematics as K
 from handcad.physics.figures import Digit, Hand, route_wrap_rad, tension_n
@@ -132,7 +133,7 @@ def flexion_order(hand: Hand, d: Digit) -> dict:
             mid = 0.5 * (lo_t + hi_t)
             lo_t, hi_t = (mid, hi_t) if free_pose(hand, d, mid)[k] < target else (lo_t, mid)
         return hi_t
-    t1, t2 = tension_when(0, 0.5), tension_when(1, 0.1)
+    t1, t2 = tension_when(0, BASE_FIRST_FRACTION), tension_when(1, DISTAL_LATER_FRACTION)
     return {"applies": True, "tension_proximal_half_n": t1, "tension_distal_tenth_n": t2, "proximal_first": t1 < t2,
             "stiffness_ratio_base_over_distal": d.joints[0].stiffness_nmm / d.joints[1].stiffness_nmm}
 

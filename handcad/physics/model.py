@@ -17,7 +17,6 @@ from handcad.physics.mjcf import MM, SimModel, _Builder, _fmt, _parent
 from handcad.physics.tendons import tendons_of
 
 
-
 class _Parts:
     """The folder's printed parts as :mod:`handcad.physics.meshes` reads them (STLs back in the world)."""
 
@@ -157,12 +156,16 @@ def excursions(sm: SimModel, mjm=None) -> dict:
     return out
 
 
-def write(sm: SimModel, folder: Path) -> Path:
-    """sim/hand.xml and sim/meshes/ in the export folder: the hand as built; the other side's mirror image
-    (``handcad simulate --side``) in sim/<side>/hand.xml with its own meshes."""
+def sim_folder(sm: SimModel, folder: Path) -> Path:
+    """Where a model's files go: sim/ for the hand as built, sim/<side>/ for the other side's mirror image."""
     sim = Path(folder) / "sim"
-    if sm.side != sm.hand.design.side:
-        sim = sim / sm.side
+    return sim if sm.side == sm.hand.design.side else sim / sm.side
+
+
+def write(sm: SimModel, folder: Path) -> Path:
+    """hand.xml and meshes/ in :func:`sim_folder` (sim/ for the hand as built; the other side's mirror image,
+    ``handcad simulate --side``, in sim/<side>/ with its own meshes)."""
+    sim = sim_folder(sm, folder)
     (sim / "meshes").mkdir(parents=True, exist_ok=True)
     for name, data in sorted(sm.assets.items()):
         (sim / "meshes" / name).write_bytes(data)

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from handcad.check.integrity import sha256_file, with_hash
+from handcad.check.limits import BASE_FIRST_FRACTION, DISTAL_LATER_FRACTION
 from handcad.core import templates
 from handcad.core.fileio import json_text, write_text_atomic
 from handcad.physics import model as PM
@@ -77,7 +78,7 @@ def flexion_order(sm, scenes, proto) -> dict:
     # (joint name, qpos address, fraction, angle it marks): looked up once, read every step
     marks = [(name, m.joint(name).qposadr[0], frac, lo + frac * (hi - lo))
              for name, (digit, joint, (lo, hi)) in sm.joints.items() if joint in ("base", "distal")
-             for frac in ((0.5,) if joint == "base" else (0.1,))]
+             for frac in ((BASE_FIRST_FRACTION,) if joint == "base" else (DISTAL_LATER_FRACTION,))]
     first, diverged = {}, False
     t_end = drv.end_s + float(proto["settle_s"])              # the slowest move ended, and a moment more
     while d.time < t_end and len(first) < len(marks):
@@ -92,7 +93,7 @@ def flexion_order(sm, scenes, proto) -> dict:
                 first[(name, frac)] = float(d.time)
     out = {}
     for f in ("index", "middle", "ring", "pinky"):
-        tp, td = first.get((f"{f}_base", 0.5)), first.get((f"{f}_distal", 0.1))
+        tp, td = first.get((f"{f}_base", BASE_FIRST_FRACTION)), first.get((f"{f}_distal", DISTAL_LATER_FRACTION))
         out[f] = {"proximal_half_s": tp, "distal_tenth_s": td,
                   "proximal_first": tp is not None and (td is None or tp < td)}
         if diverged:
@@ -181,7 +182,7 @@ def write_results(folder: Path, results: dict, sm) -> None:
                       doc.get("prediction", {}), results)
     text = PF.dumps(doc)
     own = sm.side == sm.hand.design.side
-    write_text_atomic(folder / "performance.json" if own else folder / "sim" / sm.side / "performance.json", text)
+    write_text_atomic(folder / "performance.json" if own else PM.sim_folder(sm, folder) / "performance.json", text)
     refresh_manifest(folder)
 
 
