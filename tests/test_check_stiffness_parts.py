@@ -3,7 +3,8 @@ no assembly record: ``stiffness`` per joint and ``stiffness_ratio`` K_base / K_d
 
 The strip thinned at the base joint (to 0.6 of its width and by one 0.2 mm print layer off each face, to 0.8 mm:
 its TPU 0.18 of the strip's stiffness) and the PET sheet's relief across it (parts/pet.py, sized by parts/finger.py's ``pet_relief`` for K_base /
-K_distal = 0.19, under the 0.218 at which a freely closing finger bends its base first) are what make it hold:
+K_distal = 0.15, under the 0.284 at which a freely closing finger bends its base first with the cable 2.6 mm
+out at the base joint and 2.0 mm at the distal one) are what make it hold:
 without them (the broken input: the strip narrowed only, rails as wide as the strip and a target the relief
 never has to meet) the PET is 43 % of the base joint's stiffness and the ratio is 0.72. On
 a narrow strip (a small hand's finger, its screws taking most of the width) the relief keeps one central
@@ -29,7 +30,7 @@ def _index_model(params):
     g = finger_geometries(design, params, hw)["index"]
     parts = {}
     for p in build_finger(design, "index", g, params, hw):
-        if p.family in ("flexure", "pet_insert"):
+        if p.family in ("flexure", "pet_insert") or p.name == "index_link1_palmar":    # the shell: the arms
             parts[p.name] = PartGeom(p.name, p.family, p.material, p.quantity, p.body,
                                      np.asarray(p.print_transform, float), p.meta, mesh_world=tessellate(p.shape))
     return SimpleNamespace(parts=parts, design=design)
@@ -42,21 +43,22 @@ def _rows(rep, name):
 def test_relieved_pet_lets_the_base_joint_bend_first():
     rep = parts_stiffness_checks(_index_model(PartParams()), Limits())
     ratio = _rows(rep, "stiffness_ratio")["index"]
-    assert ratio.ok and ratio.figure == pytest.approx(0.19, abs=0.005)
+    assert ratio.ok and ratio.figure == pytest.approx(0.15, abs=0.005)
     k = _rows(rep, "stiffness")
     # hand computation, E w t^3 / 12 / L per layer, L = 3 mm: TPU 12 MPa x 4.6 mm x 1.2^3 (at the base 0.6 x 4.6
-    # mm x 0.8^3), PET 4800 MPa x 4.6 mm x 0.125^3 (at the base two rails, 0.998 mm in all)
+    # mm x 0.8^3), PET 4800 MPa x 4.6 mm x 0.125^3 (at the base one central bridge, 0.407 mm)
     tpu = lambda w, t: 12.0 * w * t ** 3 / 12 / 3.0
     pet = lambda w: 4800.0 * w * 0.125 ** 3 / 12 / 3.0
     assert k["index_distal"].figure == pytest.approx(tpu(4.6, 1.2) + pet(4.6), rel=0.01)
-    assert k["index_base"].figure == pytest.approx(tpu(0.6 * 4.6, 0.8) + pet(0.998), rel=0.01)
+    assert k["index_base"].figure == pytest.approx(tpu(0.6 * 4.6, 0.8) + pet(0.407), rel=0.01)
 
 
 def test_the_base_bends_first_is_checked_on_the_meshes():
-    """``base_bends_first``: 0.190 < 0.218 (110 and 120 deg ranges) on the paper index; the strip as it was last
-    stop (narrowed only, PET relieved to 0.55: K ratio 0.52) passes ``stiffness_ratio`` (<= 0.6) and fails it."""
+    """``base_bends_first``: 0.150 < 0.284 (110 and 120 deg ranges: 12 / 55, times the arms 2.6 / 2.0) on the paper
+    index; the strip as it was two stops ago (narrowed only, PET relieved to 0.55: K ratio 0.52) passes
+    ``stiffness_ratio`` (<= 0.6) and fails it."""
     row = _rows(parts_stiffness_checks(_index_model(PartParams()), Limits()), "base_bends_first")["index"]
-    assert row.ok and row.figure == pytest.approx(0.19, abs=0.005) and row.limit == pytest.approx(12 / 55)
+    assert row.ok and row.figure == pytest.approx(0.15, abs=0.005) and row.limit == pytest.approx(12 / 55 * 2.6 / 2.0)
     old = parts_stiffness_checks(_index_model(PartParams(base_joint_layers_off=0, base_stiffness_ratio_target=0.55)),
                                  Limits())
     assert _rows(old, "stiffness_ratio")["index"].ok
@@ -75,21 +77,21 @@ def test_unrelieved_pet_fails_the_ratio():
 def test_wide_rails_are_narrowed_to_the_target():
     """Rails asked 2.3 mm wide (no window left) are cut back to what the stiffness target allows."""
     rep = parts_stiffness_checks(_index_model(PartParams(pet_relief_rail=2.3)), Limits())
-    assert _rows(rep, "stiffness_ratio")["index"].figure == pytest.approx(0.19, abs=0.005)
+    assert _rows(rep, "stiffness_ratio")["index"].figure == pytest.approx(0.15, abs=0.005)
 
 
-@pytest.mark.parametrize("width,kind", [(11.0, "bridge"), (12.2, "rails")])
-def test_a_narrow_strip_keeps_the_base_joint_softer(width, kind):
-    """A 1.6 mm strip (11 mm finger) keeps one central PET bridge; a 2.8 mm one (12.2 mm finger) two narrowed
-    rails: both at the target 0.19, measured on the meshes. The narrowest strips keep the 0.3 mm bridge a
-    little above it (below)."""
+@pytest.mark.parametrize("width,kind", [(14.0, "bridge"), (17.0, "rails")])
+def test_a_strip_keeps_the_base_joint_softer(width, kind):
+    """A 4.6 mm strip (14 mm finger, the paper's) keeps one central PET bridge; a 7.6 mm one (17 mm finger) two
+    narrowed rails: both at the target 0.15, measured on the meshes. Strips under 3.4 mm keep the 0.3 mm
+    bridge and end above the target (below)."""
     params = PartParams(finger_width=width)
     model = _index_model(params)
     pet = model.parts["index_pet"].meta
     assert pet["base_relief_kind"] == kind and pet["base_joint_width_mm"] < 1.6
     rep = parts_stiffness_checks(model, Limits())
     ratio = _rows(rep, "stiffness_ratio")["index"]
-    assert ratio.ok and ratio.figure == pytest.approx(0.19, abs=0.005)
+    assert ratio.ok and ratio.figure == pytest.approx(0.15, abs=0.005)
 
 
 
@@ -145,11 +147,42 @@ def test_the_strip_is_thinned_in_thickness_at_the_base_joint_only():
 
 @pytest.mark.parametrize("width", [10.4, 10.6])
 def test_the_narrowest_strips_keep_the_least_pet_and_stay_under_the_flexion_order_ratio(width):
-    """1.0 mm (the narrowest link_geom builds) and 1.2 mm strips: 0.3 mm of PET (PET_KEEP_MIN) is more than the 0.19
-    target allows; they keep it and end at 0.216 and 0.200, still under 0.218 (the base bends first), rather
-    than being refused."""
+    """1.0 mm (the narrowest link_geom builds) and 1.2 mm strips: 0.3 mm of PET (PET_KEEP_MIN) is more than the 0.15
+    target allows; they keep it and end at 0.216 and 0.200, still under the 0.284 of ``base_bends_first`` (and
+    under the 0.218 of equal cable arms), rather than being refused."""
     from handcad.parts.finger import PET_KEEP_MIN
     model = _index_model(PartParams(finger_width=width))
     assert model.parts["index_pet"].meta["base_joint_width_mm"] == pytest.approx(PET_KEEP_MIN)
-    ratio = _rows(parts_stiffness_checks(model, Limits()), "stiffness_ratio")["index"]
+    rep = parts_stiffness_checks(model, Limits())
+    ratio = _rows(rep, "stiffness_ratio")["index"]
     assert ratio.ok and 0.19 <= ratio.figure < 0.218
+    assert _rows(rep, "base_bends_first")["index"].ok
+
+
+def test_the_base_joints_larger_arm_is_built_and_probed():
+    """Link 1's cable channel slopes from 2.6 mm palmar of the strip at the base joint (as far out as the 0.8 mm
+    palmar wall allows) to 2.0 mm at the distal joint: ``cable_channel`` sweeps the cable along that line and
+    finds it clear; the broken input (the channel drawn straight at 2.0 mm, the meta still claiming 2.6 at the
+    base) leaves PLA in the cable's way, and ``base_bends_first`` would have used an arm that is not there."""
+    from dataclasses import replace
+
+    from handcad.check.part import part_checks
+    params, hw, design = PartParams(), load_hardware(), D.paper_design()
+    g = finger_geometries(design, params, hw)["index"]
+    assert (-g.channel_y_base, -g.channel_y) == (pytest.approx(2.6), pytest.approx(2.0))
+    assert -g.channel_y_base + g.channel_diameter / 2 + params.cable_wall == pytest.approx(g.thickness / 2)
+
+    def shell(geom):
+        p = next(p for p in build_finger(design, "index", geom, params, hw) if p.name == "index_link1_palmar")
+        pg = PartGeom(p.name, p.family, p.material, 1, p.body, np.eye(4), dict(p.meta), mesh_world=tessellate(p.shape))
+        pg.mesh_print = pg.mesh_world
+        return pg
+
+    def channel_rows(pg):
+        return [r for r in part_checks(pg, Limits(), design).results if r.name == "cable_channel" and r.unit == "mm3 cut"]
+    good = channel_rows(shell(g))
+    assert good and all(r.ok for r in good)
+    straight = shell(replace(g, channel_y_base=g.channel_y))
+    straight.meta["base_moment_arm_mm"] = -g.channel_y_base
+    bad = channel_rows(straight)
+    assert bad and not any(r.ok for r in bad) and bad[0].figure > 1.0

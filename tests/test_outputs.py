@@ -80,25 +80,32 @@ def _world_mesh(folder, name):
 
 
 def test_excursion_matches_a_hand_calculation(paper_set):
-    """Measure the cable channel's offset from the strip plane on the index link's mesh, then
-    excursion = offset x (proximal + distal joint travel) in radians."""
+    """Measure the cable channel's offset from the strip plane on the index link's mesh at two sections, extend
+    the line to the joints (it slopes: 2.6 mm out at the base joint, 2.0 mm at the distal one), then
+    excursion = base arm x base travel + distal arm x distal travel, in radians."""
     d = D.paper_design()
     mesh = _world_mesh(paper_set, "index_link1_palmar")
     local = mesh.copy()
     local.apply_transform(np.linalg.inv(K.finger_base2world(d, "index")))
     import trimesh
-    segs = trimesh.intersections.mesh_plane(local, plane_normal=(0, 0, 1), plane_origin=(0, 0, d.fingers["index"].l1 / 2))
-    pts = segs.reshape(-1, 3)
-    # the section's only curve strictly inside the half-shell, palmar of the strip pocket: the channel
-    inner = pts[(np.abs(pts[:, 0]) < 2.0) & (pts[:, 1] < -0.7) & (pts[:, 1] > -3.9)]
-    assert len(inner) >= 8
-    centre_y = 0.5 * (inner[:, 1].min() + inner[:, 1].max())
-    arm = -centre_y                                        # palmar of the strip plane y = 0
-    travel = math.radians((110 - 0) + (120 - 0))
+    l1, gap = d.fingers["index"].l1, 3.0
+
+    def centre_y(z):
+        segs = trimesh.intersections.mesh_plane(local, plane_normal=(0, 0, 1), plane_origin=(0, 0, z))
+        pts = segs.reshape(-1, 3)
+        # the section's only curve strictly inside the half-shell, palmar of the strip pocket: the channel
+        inner = pts[(np.abs(pts[:, 0]) < 2.0) & (pts[:, 1] < -0.7) & (pts[:, 1] > -3.9)]
+        assert len(inner) >= 8
+        return 0.5 * (inner[:, 1].min() + inner[:, 1].max())
+    z1, z2 = 0.3 * l1, 0.7 * l1
+    y1, y2 = centre_y(z1), centre_y(z2)
+    at = lambda z: y1 + (y2 - y1) * (z - z1) / (z2 - z1)
+    arm_base, arm_distal = -at(gap / 2), -at(l1 - gap / 2)      # palmar of the strip plane y = 0
+    assert (arm_base, arm_distal) == (pytest.approx(2.6, abs=0.05), pytest.approx(2.0, abs=0.05))
     cal = json.loads((paper_set / "calibration.json").read_text())
     s = cal["servos"]["index"]
-    assert arm == pytest.approx(2.0, abs=0.05)
-    assert s["excursion_mm"] == pytest.approx(arm * travel, abs=0.05)
+    assert s["excursion_mm"] == pytest.approx(arm_base * math.radians(110) + arm_distal * math.radians(120), abs=0.05)
+    assert s["tendon"]["index"]["moment_arms_mm"] == {"base": pytest.approx(2.6), "distal": pytest.approx(2.0)}
     turn = math.radians(s["closed"]["angle_deg"] - s["open"]["angle_deg"]) * s["direction"]
     assert turn * s["pulley_radius_mm"] == pytest.approx(s["excursion_mm"], rel=1e-6)
 

@@ -102,11 +102,12 @@ def test_templates_servo_changes_the_prediction(paper_set):
 
 def test_the_paper_sets_fingers_bend_their_base_first_in_the_force_model(paper_set):
     """Fig. 7e from the set's own parts: the strip thinned at the base joint and the PET relieved make K_base /
-    K_distal 0.19 (< 0.218), so closing freely each finger's base reaches half its range at less tension than
-    the distal joint needs for a tenth of its own."""
+    K_distal 0.15 (< 0.284 with the cable 2.6 mm out at the base joint and 2.0 mm at the distal one), so closing
+    freely each finger's base reaches half its range at less tension than the distal joint needs for a tenth of
+    its own."""
     import json
     doc = json.loads((paper_set / "performance.json").read_text())
     for f in ("index", "middle", "ring", "pinky"):
         fo = doc["prediction"]["digits"][f]["flexion_order"]
-        assert fo["proximal_first"] and fo["stiffness_ratio_base_over_distal"] == pytest.approx(0.19, abs=0.005), f
-        assert fo["tension_proximal_half_n"] < 0.8 * fo["tension_distal_tenth_n"], f
+        assert fo["proximal_first"] and fo["stiffness_ratio_base_over_distal"] == pytest.approx(0.15, abs=0.005), f
+        assert fo["tension_proximal_half_n"] < 0.5 * fo["tension_distal_tenth_n"], f

@@ -23,6 +23,17 @@ def test_model_compiles_and_matches_calibration(request, which, side):
     assert exc and all(abs(e["error"]) < 0.02 for e in exc.values()), exc
 
 
+def test_the_child_sets_fingers_bend_their_base_first_in_simulation(child_set):
+    """Fig. 7e in MuJoCo on the child's fingers: closing freely, each base reaches half its range before its
+    distal joint a tenth (the paper set's is in the short protocol below)."""
+    from handcad.physics import model as PM
+    from handcad.physics import simulate as SIM
+    from handcad.physics.scene import Scene
+    sm = PM.build(child_set)
+    fo = SIM.flexion_order(sm, {"cylinder": Scene(sm, "cylinder")}, SIM.protocol(True))
+    assert all(v["proximal_first"] and v["proximal_half_s"] < v["distal_tenth_s"] for v in fo.values()), fo
+
+
 def test_left_hand_is_the_mirror_image(paper_set):
     import mujoco
     from handcad.physics import model as PM
@@ -44,7 +55,9 @@ def test_simulate_short_protocol_writes_performance(paper_set, tmp_path):
     SIM.write_results(folder, res, sm)
     doc = json.loads((folder / "performance.json").read_text())
     assert "prediction" in doc and doc["simulation"]["quick"] is True
-    assert set(doc["simulation"]["flexion_order"]) == {"index", "middle", "ring", "pinky"}
+    fo = doc["simulation"]["flexion_order"]
+    assert set(fo) == {"index", "middle", "ring", "pinky"}
+    assert all(v["proximal_first"] for v in fo.values()), fo      # Fig. 7e
     assert doc["simulation"]["holding"][0]["object"] == "box_96.3_large"
     assert (folder / "sim" / "hand.xml").is_file()
     man = json.loads((folder / "manifest.json").read_text())

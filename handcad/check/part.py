@@ -81,9 +81,12 @@ def cable_diameter_mm(meta: dict) -> float | None:
 def derived_channels(g: PartGeom, design) -> list:
     """Cable channels of a finger shell from handcad.parts' meta when it gives no ``channels``.
 
-    handcad.parts.finger runs the channel along the local finger Z axis at
-    y = -cable_moment_arm_mm in the palmar half: through link 1, and in
-    link 2 from its joint at least to mid-length (it ends at the tip anchor).
+    handcad.parts.finger runs the channel along the local finger Z axis in the
+    palmar half: through link 1 from y = -base_moment_arm_mm at the base joint
+    to y = -cable_moment_arm_mm at the distal joint, and in link 2 at
+    y = -cable_moment_arm_mm from its joint at least to mid-length (it ends at
+    the tip anchor). The probe is that line: a channel elsewhere (the arm the
+    meta claims not built) leaves PLA in the cable's way.
     """
     m = g.meta
     need = ("finger", "link", "channel_diameter_mm", "cable_moment_arm_mm", "l1_mm", "l2_mm", "joint_gap_mm")
@@ -91,8 +94,11 @@ def derived_channels(g: PartGeom, design) -> list:
         return []
     F = K.finger_base2world(design, m["finger"])
     l1, l2, gap, y = float(m["l1_mm"]), float(m["l2_mm"]), float(m["joint_gap_mm"]), -float(m["cable_moment_arm_mm"])
-    za, zb = (gap / 2, l1 - gap / 2) if m["link"] == "link1" else (l1 + gap / 2, l1 + l2 / 2)
-    pts = [(F @ np.array([0.0, y, z, 1.0]))[:3].tolist() for z in (za, zb)]
+    if m["link"] == "link1":
+        ends = [(-float(m.get("base_moment_arm_mm", -y)), gap / 2), (y, l1 - gap / 2)]
+    else:
+        ends = [(y, l1 + gap / 2), (y, l1 + l2 / 2)]
+    pts = [(F @ np.array([0.0, yy, z, 1.0]))[:3].tolist() for yy, z in ends]
     cable = cable_diameter_mm(m)
     if cable is None:
         return []

@@ -11,12 +11,13 @@ pseudo-rigid-body model, K = sum E I / L).
 ``stiffness_ratio`` per digit with both joints: K_base / K_distal <= :data:`~handcad.check.limits.STIFFNESS_RATIO_MAX`
 (the base joint is the softer one).
 
-``base_bends_first`` (a set without an assembly record: the v1 fingers, whose one cable channel gives both joints
-the same moment arm): closing freely, each joint stops where T r = K q, so the base reaches
-:data:`~handcad.check.limits.BASE_FIRST_FRACTION` of its range before the distal joint reaches
-:data:`~handcad.check.limits.DISTAL_LATER_FRACTION` of its own when K_base / K_distal < (0.1 x distal range) /
-(0.5 x base range), 0.218 for 110 and 120 deg (the paper's Fig. 7e, in statics; the simulation's closing
-adds the links' inertia).
+``base_bends_first`` (a set without an assembly record: the v1 fingers, one cable channel with the moment arm
+r_base at the base joint and r_distal at the distal one, the shells' ``base_moment_arm_mm`` and
+``cable_moment_arm_mm``, which the ``cable_channel`` probe checks are built): closing freely, each joint stops
+where T r = K q, so the base reaches :data:`~handcad.check.limits.BASE_FIRST_FRACTION` of its range before the
+distal joint reaches :data:`~handcad.check.limits.DISTAL_LATER_FRACTION` of its own when
+K_base / K_distal < (0.1 x distal range) / (0.5 x base range) x r_base / r_distal (0.218 x r_base / r_distal
+for 110 and 120 deg: the paper's Fig. 7e, in statics; the simulation's closing adds the links' inertia).
 """
 from __future__ import annotations
 
@@ -86,20 +87,32 @@ def _stiffness(model, assembly, limits) -> tuple[Report, dict]:
     return rep, K
 
 
+def finger_arms(model) -> dict:
+    """{finger: (r_base, r_distal)} mm from the shells' meta (a shell without ``base_moment_arm_mm``: equal)."""
+    out = {}
+    for g in model.parts.values():
+        f, r = g.meta.get("finger"), g.meta.get("cable_moment_arm_mm")
+        if g.family == "finger_shell" and f is not None and r is not None:
+            out[f] = (float(g.meta.get("base_moment_arm_mm", r)), float(r))
+    return out
+
+
 def base_first_rows(model, K: dict, rep: Report) -> None:
-    """``base_bends_first`` per finger with both joints, at equal cable moment arms (see the module's notes)."""
+    """``base_bends_first`` per finger with both joints (see the module's notes)."""
     from handcad.check.limits import BASE_FIRST_FRACTION, DISTAL_LATER_FRACTION
     jr = model.design.joint_ranges
     span_b = jr.finger_proximal[1] - jr.finger_proximal[0]
     span_d = jr.finger_distal[1] - jr.finger_distal[0]
-    bound = (DISTAL_LATER_FRACTION * span_d) / (BASE_FIRST_FRACTION * span_b)
+    arms = finger_arms(model)
     for digit in sorted({d for d, _ in K}):
-        if (digit, "base") in K and (digit, "distal") in K and K[(digit, "distal")] > 0:
+        if (digit, "base") in K and (digit, "distal") in K and K[(digit, "distal")] > 0 and digit in arms:
+            r_b, r_d = arms[digit]
+            bound = (DISTAL_LATER_FRACTION * span_d) / (BASE_FIRST_FRACTION * span_b) * r_b / r_d
             ratio = K[(digit, "base")] / K[(digit, "distal")]
             rep.add("base_bends_first", (digit,), ratio < bound, ratio, bound, "K base/distal",
                     f"closing freely the base reaches {BASE_FIRST_FRACTION:g} of {span_b:g} deg before the distal "
                     f"joint reaches {DISTAL_LATER_FRACTION:g} of {span_d:g} deg when K_base / K_distal < {bound:.3f} "
-                    "(one cable channel: equal moment arms)")
+                    f"(cable moment arms {r_b:.2f} mm at the base, {r_d:.2f} mm at the distal joint)")
 
 
 def parts_flexures(model) -> list:

@@ -3,7 +3,8 @@
 Tendon excursion of a cable servo = sum over the flexure joints it closes of
 (cable moment arm about the joint, mm) x (joint travel, rad); the moment arm
 is the cable channel's offset from the strip's neutral plane, as built
-(``cable_moment_arm_mm`` in the parts' meta). The servo turns
+(the shells' meta: ``cable_moment_arm_mm`` at the distal joint and the thumb's,
+``base_moment_arm_mm`` at a finger's base joint, where the channel lies farther out). The servo turns
 excursion / pulley radius (rad) between open and closed, centred in its
 catalogue travel. The thumb-abduction servo drives the thumb base directly:
 its horn turns by the abduction range; its "open" end is the top of the
@@ -42,10 +43,12 @@ def _meta(parts, pred, key):
     return float(vals.pop())
 
 
-def moment_arm_mm(parts, digit: str) -> float:
+def moment_arm_mm(parts, digit: str, joint: str = "distal") -> float:
+    """The cable's moment arm about one of a digit's joints (the thumb has one: its flexion)."""
     if digit == "thumb":
         return _meta(parts, lambda p: p.family == "thumb", "cable_moment_arm_mm")
-    return _meta(parts, lambda p: p.meta.get("finger") == digit and p.family == "finger_shell", "cable_moment_arm_mm")
+    key = "base_moment_arm_mm" if joint == "base" else "cable_moment_arm_mm"
+    return _meta(parts, lambda p: p.meta.get("finger") == digit and p.family == "finger_shell", key)
 
 
 def pulley_radius_mm(parts, servo: str) -> float:
@@ -56,10 +59,9 @@ def excursion_mm(design: HandDesign, parts, digit: str) -> float:
     """Tendon pulled from open to fully closed: moment arm x joint travel over the digit's flexures."""
     jr = design.joint_ranges
     if digit == "thumb":
-        travel_deg = jr.thumb_flexion[1] - jr.thumb_flexion[0]
-    else:
-        travel_deg = (jr.finger_proximal[1] - jr.finger_proximal[0]) + (jr.finger_distal[1] - jr.finger_distal[0])
-    return moment_arm_mm(parts, digit) * math.radians(travel_deg)
+        return moment_arm_mm(parts, digit) * math.radians(jr.thumb_flexion[1] - jr.thumb_flexion[0])
+    return (moment_arm_mm(parts, digit, "base") * math.radians(jr.finger_proximal[1] - jr.finger_proximal[0])
+            + moment_arm_mm(parts, digit, "distal") * math.radians(jr.finger_distal[1] - jr.finger_distal[0]))
 
 
 def tendon_lengths_mm(design: HandDesign, parts) -> dict[str, float]:
@@ -126,7 +128,8 @@ def build(design: HandDesign, parts, hardware) -> dict:
         servos[name] = _servo_entry(name, ctl["channels"][name], spec, digits, radius, exc,
                                     math.degrees(exc / radius), motion["cable_direction"] * turn, motion)
         # beyond the driver's schema: what the maker needs to string the tendon
-        servos[name]["tendon"] = {d: {"moment_arm_mm": moment_arm_mm(parts, d),
+        servos[name]["tendon"] = {d: {"moment_arms_mm": ({"flexion": moment_arm_mm(parts, d)} if d == "thumb" else
+                                                         {j: moment_arm_mm(parts, d, j) for j in ("base", "distal")}),
                                       "excursion_mm": excursion_mm(design, parts, d),
                                       "routed_length_mm": tendons[d]} for d in digits}
     spec = hardware.abduction_servo

@@ -9,8 +9,12 @@ at the strip plane; link 1 spans z in [g/2, l1 - g/2], link 2 [l1 + g/2,
 l1 + l2] (the fingertip is at l1 + l2). The palmar side of every joint is a
 wedge opening ``range/2 + margin`` on each side, so a joint flexes through
 its range before the palmar faces meet (they meet as a stop). The cable
-channel runs palmar of the strip (moment arm = |channel_y|) to a knot hole
-near the tip.
+channel runs palmar of the strip to a knot hole near the tip: at the distal joint
+and through link 2 at ``channel_y`` (the closest to the strip its wall allows),
+and through link 1 sloping out to ``channel_y_base`` at the base joint (the
+farthest the palmar wall allows), so the base joint's moment arm |channel_y_base|
+is the larger: one tension turns the base joint more per unit stiffness, and the
+base bends first (the paper's Fig. 7e) with margin over the strip's stiffness ratio.
 """
 from __future__ import annotations
 
@@ -50,7 +54,8 @@ class LinkGeom:
     pet_thickness: float
     pocket_width: float              # strip/PET pocket in the shells
     channel_diameter: float
-    channel_y: float                 # cable channel axis (palmar of the strip: < 0)
+    channel_y: float                 # cable channel axis at the distal joint and in link 2 (palmar of the strip: < 0)
+    channel_y_base: float            # ... at the base joint (link 1 slopes between them); the thumb: = channel_y
     screw_x: float                   # clamping screws at x = +-screw_x
     screw_clearance: float
     screw_tap: float
@@ -93,6 +98,7 @@ def link_geom(thickness, width, ranges_hi_deg, params, hw, thinned: bool, field:
     ch_y = -(t / 2 + params.cable_wall + ch_d / 2)
     if -ch_y + ch_d / 2 + params.cable_wall > thickness / 2:
         raise InputError(field, thickness, "too thin for the strip, the cable channel and its walls")
+    ch_y_base = -(thickness / 2 - params.cable_wall - ch_d / 2) if thinned else ch_y
     t_base = t - 2 * params.base_joint_layers_off * tpu_layer_mm() if thinned else t
     if t_base < FLEXURE_MIN_THICKNESS_MM - 1e-9:
         raise InputError("params.base_joint_layers_off", params.base_joint_layers_off,
@@ -105,7 +111,7 @@ def link_geom(thickness, width, ranges_hi_deg, params, hw, thinned: bool, field:
                     strip_thickness=t, base_notch_width=strip_w * params.base_joint_width_ratio if thinned else None,
                     base_notch_thickness=t_base if thinned else None,
                     pet_thickness=hw.pet_thickness_mm, pocket_width=strip_w + 2 * params.strip_side_clearance,
-                    channel_diameter=ch_d, channel_y=ch_y, screw_x=screw_x,
+                    channel_diameter=ch_d, channel_y=ch_y, channel_y_base=ch_y_base, screw_x=screw_x,
                     screw_clearance=scr.clearance_diameter_mm, screw_tap=scr.tap_diameter_mm,
                     screw_floor=params.screw_floor, anchor_diameter=params.anchor_diameter,
                     wedge_deg=wedges)
@@ -152,12 +158,13 @@ def _check_lengths(links, ranges, finger: str, params) -> None:
 # --- one link's shell halves (local frame) -----------------------------------
 
 def shell_halves(g: LinkGeom, a: float, b: float, wedge_a: int | None, wedge_b: int | None,
-                 channel_end: float | None, anchor_z: float | None, screw_z: float):
+                 channel_end: float | None, anchor_z: float | None, screw_z: float, base_link: bool = False):
     """(palmar, dorsal) halves of a straight link between joint centres a < b.
 
     ``wedge_a`` / ``wedge_b``: joint index of a flexure at that end (None: the end
     is flush at a / b: a fingertip). ``channel_end``: where the cable channel stops
     (None: through); ``anchor_z``: a knot hole from the palmar face to the channel.
+    ``base_link``: link 1, whose channel slopes from ``channel_y_base`` at a to ``channel_y`` at b.
     """
     h = g.half
     za = a + g.gap / 2 if wedge_a is not None else a
@@ -170,8 +177,11 @@ def shell_halves(g: LinkGeom, a: float, b: float, wedge_a: int | None, wedge_b: 
     p2 = g.pocket_width / 2
     over = 1.0  # tools reach past the faces they open
     z_end = channel_end if channel_end is not None else zb + over
+    y_a = g.channel_y_base if base_link else g.channel_y
+    slope = (g.channel_y - y_a) / (zb - za)
     tools_p = [box(-p2, p2, -g.strip_thickness / 2, over, za - over, zb + over),
-               cylinder(g.channel_diameter / 2, (0, g.channel_y, za - over), (0, g.channel_y, z_end))]
+               cylinder(g.channel_diameter / 2, (0, y_a - slope * over, za - over),
+                        (0, y_a + slope * (z_end - za), z_end))]
     if anchor_z is not None:
         tools_p.append(cylinder(g.anchor_diameter / 2, (0, -h - over, anchor_z),
                                 (0, g.channel_y, anchor_z)))   # into the channel, short of the strip pocket
@@ -226,13 +236,14 @@ def build_finger(design, finger: str, g: LinkGeom, params, hw) -> list[Part]:
     inv = np.linalg.inv(T)
     anchor_z = L - params.anchor_from_tip
     links = {
-        "link1": shell_halves(g, 0.0, l1, 0, 1, None, None, l1 / 2),
+        "link1": shell_halves(g, 0.0, l1, 0, 1, None, None, l1 / 2, base_link=True),
         "link2": shell_halves(g, l1, L, 1, None, anchor_z, anchor_z, l1 + l2 / 2),
     }
     parts = []
     meta_common = {"finger": finger, "l1_mm": l1, "l2_mm": l2, "thickness_mm": g.thickness, "width_mm": g.width,
                    "joint_gap_mm": g.gap, "channel_diameter_mm": g.channel_diameter,
-                   "cable_moment_arm_mm": -g.channel_y, "wedge_half_angle_deg": list(g.wedge_deg)}
+                   "cable_moment_arm_mm": -g.channel_y, "base_moment_arm_mm": -g.channel_y_base,
+                   "wedge_half_angle_deg": list(g.wedge_deg)}
     for link, (palmar, dorsal) in links.items():
         body = f"{finger}_{link}"
         for side, shape, bed in (("palmar", palmar, BED_PALMAR), ("dorsal", dorsal, BED_DORSAL)):

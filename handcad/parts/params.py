@@ -26,16 +26,20 @@ class PartParams:
     joint_gap: float = LINK.joint_gap     # 3 mm free flexure length between link ends, at the strip plane
     joint_stop_margin_deg: float = LINK.stop_margin_deg   # 2 deg: a wedge opens this much beyond half the range
     # The base joint bends first (the paper's Fig. 7e: "we decreased the stiffness of the flexure joint at the base
-    # ... by removing some material from the Ninjaflex part"). Closing freely with equal cable arms, the base
-    # reaches half of its 110 deg before the distal joint a tenth of its 120 deg when K_base / K_distal < 0.218
-    # ((0.1 x 120) / (0.5 x 110)). The strip is narrowed at the base joint and thinned by whole print layers
-    # (a slicer samples each layer at mid-height: a notch between layer boundaries prints as if it were not
-    # there), TPU 0.6 x (0.8 / 1.2)^3 = 0.18 of the strip's stiffness, and the PET relief is sized for the
-    # target below.
+    # ... by removing some material from the Ninjaflex part"). Closing freely, the base reaches half of its 110 deg
+    # before the distal joint a tenth of its 120 deg when K_base / K_distal < 0.218 x r_base / r_distal
+    # ((0.1 x 120) / (0.5 x 110) x the cable moment arms). The cable runs 2.6 mm out at the base joint and 2.0 mm
+    # at the distal one (parts/finger.py: as far out as the palmar wall allows, and as close as the strip's), so
+    # the bound is 0.284. The strip is narrowed at the base joint and thinned by whole print layers (a slicer
+    # samples each layer at mid-height: a notch between layer boundaries prints as if it were not there), TPU
+    # 0.6 x (0.8 / 1.2)^3 = 0.18 of the strip's stiffness, and the PET relief is sized for the target below:
+    # about half the bound, because the simulation's closing (the servo accelerating the whole finger on the
+    # base joint's soft spring) needs that margin for the base to lead (0.19 let the middle finger's distal
+    # joint lead by 23 ms in the paper design; 0.15 leads by 36-58 ms).
     base_joint_width_ratio: float = 0.6   # strip width at the base joint / the strip's width
     base_joint_layers_off: int = 1        # TPU print layers (materials.toml [tpu.print]) off each face there
     pet_relief_rail: float = 0.8          # PET side rails left across the base joint's window (each, at most)
-    base_stiffness_ratio_target: float = 0.19   # K_base / K_distal the PET relief is sized for (< 0.218, above)
+    base_stiffness_ratio_target: float = 0.15   # K_base / K_distal the PET relief is sized for (< 0.284, above)
     strip_side_clearance: float = 0.3     # strip/PET pocket, each side
     strip_mount_length: float = 10.0      # strip length clamped in the palm column
     tip_wall: float = 2.0                 # shell material beyond the strip end at the tip

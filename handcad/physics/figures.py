@@ -4,7 +4,7 @@ Sources, in order (each figure names where it came from in ``Digit.sources``):
 
 * the manifest's ``"assembly"`` (the rebuilt mechanism: ``tendons``, ``flexures``, ``moduli_mpa``) when
   present;
-* the parts' meta: ``cable_moment_arm_mm`` of the shells, the flexure strip's width, thickness and
+* the parts' meta: ``cable_moment_arm_mm`` of the shells (``base_moment_arm_mm`` at a finger's base joint), the flexure strip's width, thickness and
   ``joint_gap_mm`` (its free length), the PET insert's ``sheet_thickness_mm``, the pulleys' ``radius_mm``,
   the palm's ``cable_routes``;
 * ``calibration.json`` (pulley radius, excursion) and ``opt.json`` (links, joint ranges, frames);
@@ -123,6 +123,8 @@ def _fallback_joints(design, digit, meta, E) -> list[Joint]:
     """Joints from the parts' meta: strip section (notched at a finger's base), PET beside it, the gap."""
     strip, pet = meta["strip"][0], (meta["pet"][0] if meta["pet"] else {})
     arm = _one([m.get("cable_moment_arm_mm") for m in meta["shell"]], f"{digit}.cable_moment_arm_mm")
+    base_arm = arm if digit == "thumb" else _one([m.get("base_moment_arm_mm", m.get("cable_moment_arm_mm"))
+                                                  for m in meta["shell"]], f"{digit}.base_moment_arm_mm")
     L = float(strip["joint_gap_mm"])
     w, t = float(strip["strip_width_mm"]), float(strip["strip_thickness_mm"])
     t_pet = float(pet.get("sheet_thickness_mm", 0.0))
@@ -139,7 +141,7 @@ def _fallback_joints(design, digit, meta, E) -> list[Joint]:
     pet_widths = [float(pet.get("base_joint_width_mm") or w), w]      # across the PET's window at a finger's base
     for n, zz, rg, ws, ts, wp in zip(names, z, ranges, widths, thick, pet_widths):
         layers = [(E["tpu"], ws, ts)] + ([(E["pet"], wp, t_pet)] if t_pet > 0 else [])
-        out.append(Joint(n, zz, rg, arm, joint_stiffness(layers, L), L))
+        out.append(Joint(n, zz, rg, base_arm if n == "base" else arm, joint_stiffness(layers, L), L))
     return out
 
 

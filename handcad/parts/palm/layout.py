@@ -58,20 +58,22 @@ def vertical_servo(spec, direction: int, groove_x: float, shaft_y: float, shaft_
 
 
 def cable_lines(design, geoms) -> dict[str, np.ndarray]:
-    """World (x, y) of each finger's vertical cable line (its channel, open pose)."""
+    """World (x, y) of each finger's vertical cable line (its channel at the base joint, open pose)."""
     out = {}
     for f in FINGERS:
         T = kinematics.finger_base2world(design, f)
-        out[f] = (T @ np.array([0.0, geoms[f].channel_y, 0.0, 1.0]))[:2]
+        out[f] = (T @ np.array([0.0, geoms[f].channel_y_base, 0.0, 1.0]))[:2]
     return out
 
 
 def excursions(design, geoms, tg) -> dict[str, tuple[float, float]]:
-    """(moment arm, excursion) mm per cable servo: sum of arm x joint travel over the cable's flexures."""
+    """(base joint's moment arm, excursion) mm per cable servo: sum of arm x joint travel over the cable's
+    flexures (a finger's base joint has the larger arm: ``channel_y_base``)."""
     jr = design.joint_ranges
-    fin = lambda g: -g.channel_y * math.radians(jr.finger_proximal[1] - jr.finger_proximal[0] + jr.finger_distal[1] - jr.finger_distal[0])
-    out = {f: (-geoms[f].channel_y, fin(geoms[f])) for f in ("index", "middle")}
-    out["ring_pinky"] = (-geoms["ring"].channel_y, max(fin(geoms["ring"]), fin(geoms["pinky"])))
+    fin = lambda g: (-g.channel_y_base * math.radians(jr.finger_proximal[1] - jr.finger_proximal[0])
+                     - g.channel_y * math.radians(jr.finger_distal[1] - jr.finger_distal[0]))
+    out = {f: (-geoms[f].channel_y_base, fin(geoms[f])) for f in ("index", "middle")}
+    out["ring_pinky"] = (-geoms["ring"].channel_y_base, max(fin(geoms["ring"]), fin(geoms["pinky"])))
     out["thumb_flexion"] = (-tg.channel_y, -tg.channel_y * math.radians(jr.thumb_flexion[1] - jr.thumb_flexion[0]))
     return out
 
