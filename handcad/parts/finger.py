@@ -55,7 +55,8 @@ class LinkGeom:
     pocket_width: float              # strip/PET pocket in the shells
     channel_diameter: float
     channel_y: float                 # cable channel axis at the distal joint and in link 2 (palmar of the strip: < 0)
-    channel_y_base: float            # ... at the base joint (link 1 slopes between them); the thumb: = channel_y
+    channel_y_base: float            # the farthest out the palmar wall allows: a finger's base joint (link 1 slopes
+                                     # between them), the thumb's whole channel (parts/thumb.py)
     screw_x: float                   # clamping screws at x = +-screw_x
     screw_clearance: float
     screw_tap: float
@@ -98,7 +99,7 @@ def link_geom(thickness, width, ranges_hi_deg, params, hw, thinned: bool, field:
     ch_y = -(t / 2 + params.cable_wall + ch_d / 2)
     if -ch_y + ch_d / 2 + params.cable_wall > thickness / 2:
         raise InputError(field, thickness, "too thin for the strip, the cable channel and its walls")
-    ch_y_base = -(thickness / 2 - params.cable_wall - ch_d / 2) if thinned else ch_y
+    ch_y_base = -(thickness / 2 - params.cable_wall - ch_d / 2)
     t_base = t - 2 * params.base_joint_layers_off * tpu_layer_mm() if thinned else t
     if t_base < FLEXURE_MIN_THICKNESS_MM - 1e-9:
         raise InputError("params.base_joint_layers_off", params.base_joint_layers_off,

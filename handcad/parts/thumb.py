@@ -11,6 +11,7 @@ they sit on the hub; the hub (z in [-hub, 0]) is screwed to the abduction horn.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -46,8 +47,12 @@ def entry_x_max(g, params) -> float:
 
 
 def thumb_geom(design, params, hw):
-    return link_geom(params.thumb_thickness, params.thumb_width, (design.joint_ranges.thumb_flexion[1],),
-                     params, hw, thinned=False, field="params.thumb_width")
+    """The thumb's section: its one cable channel as far palmar as the 0.8 mm wall allows (``channel_y_base``),
+    the largest moment arm about its flexion joint the section has (a precision grasp's pad force is the thumb's
+    tendon tension times it)."""
+    g = link_geom(params.thumb_thickness, params.thumb_width, (design.joint_ranges.thumb_flexion[1],),
+                  params, hw, thinned=False, field="params.thumb_width")
+    return replace(g, channel_y=g.channel_y_base)
 
 
 def bent_profiles(g, j, lb, l3, bend_deg):
