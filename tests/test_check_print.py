@@ -126,3 +126,67 @@ def test_prusaslicer_supports_a_hole_through_a_bridge(tmp_path):
     M.write_stl(tmp_path / "p.stl", tessellate(pierced))
     r = SL.slice_part(tmp_path / "p.stl", material("pla"), printer_profile(None), tmp_path)
     assert r["support_g"] > 0.02, r
+
+
+def _pulley(radius, **over):
+    from handcad.core.catalogue import load_hardware
+    from handcad.parts.params import PartParams
+    from handcad.parts.pulley import pulley_local
+    hw = load_hardware()
+    return pulley_local(radius, hw.cable_servo, PartParams(**over), hw.finger_screw.clearance_diameter_mm)
+
+
+@pytest.mark.parametrize("radius", [5.0, 7.2, 12.0])
+def test_a_pulley_prints_without_support(radius):
+    """The pulley stands on its lower flange; the upper flange's underside is a 40 deg chamfer: nothing
+    overhangs, over the radii the layout uses. The broken input, the pulley as it was (a flat 1 mm upper flange
+    standing 1.5 mm over the groove), hangs its ring in the air."""
+    import cadquery as cq
+    assert area(_pulley(radius))["area_mm2"] == 0.0
+    R = radius + 1.5
+    old = (cq.Solid.makeCylinder(R, 1.0).fuse(cq.Solid.makeCylinder(radius, 1.52, cq.Vector(0, 0, 0.99)))
+           .fuse(cq.Solid.makeCylinder(R, 1.0, cq.Vector(0, 0, 2.5))))
+    assert area(old)["area_mm2"] == pytest.approx(np.pi * (R * R - radius * radius), rel=0.02)
+
+
+@NEEDS_SLICER
+def test_prusaslicer_puts_no_support_under_the_pulley(tmp_path):
+    m = tessellate(_pulley(7.2))
+    M.write_stl(tmp_path / "p.stl", m)
+    r = SL.slice_part(tmp_path / "p.stl", material("pla"), printer_profile(None), tmp_path)
+    assert r["ok"] and r["support_g"] <= 0.05, r
+
+
+def test_the_thumbs_bent_link_prints_on_its_side_without_support():
+    """Each thumb link-2 half stands on its side face: a flat extrusion of its bent profile, the screw bores
+    teardrops, the strip pocket's upper wall opened at 35 deg from the vertical: no overhang. The broken input, the same half on its
+    mating face as it was printed, hangs the bent tip's underside (several hundred mm2)."""
+    from handcad.core.catalogue import load_hardware
+    from handcad.design import schema as D
+    from handcad.parts.finger import BED_PALMAR
+    from handcad.parts.geometry import on_bed, transform
+    from handcad.parts.params import PartParams
+    from handcad.parts.thumb import build_thumb
+    from handcad.design.poses import metacarpal_frame, open_abduction
+    design = D.paper_design()
+    parts = {p.name: p for p in build_thumb(design, PartParams(), load_hardware())}
+    inv = np.linalg.inv(metacarpal_frame(design, open_abduction(design)))
+    for name in ("thumb_link2_palmar", "thumb_link2_dorsal"):
+        p = parts[name]
+        assert area(transform(p.shape, p.print_transform))["area_mm2"] == 0.0, name
+    p = parts["thumb_link2_palmar"]
+    flat = area(transform(p.shape, on_bed(p.shape, inv, BED_PALMAR)))
+    assert flat["area_mm2"] > 300.0
+
+
+@NEEDS_SLICER
+def test_prusaslicer_puts_no_support_under_the_thumbs_bent_link(tmp_path):
+    from handcad.core.catalogue import load_hardware
+    from handcad.design import schema as D
+    from handcad.parts.geometry import transform
+    from handcad.parts.params import PartParams
+    from handcad.parts.thumb import build_thumb
+    p = next(p for p in build_thumb(D.paper_design(), PartParams(), load_hardware()) if p.name == "thumb_link2_palmar")
+    M.write_stl(tmp_path / "p.stl", tessellate(transform(p.shape, p.print_transform)))
+    r = SL.slice_part(tmp_path / "p.stl", material("pla"), printer_profile(None), tmp_path)
+    assert r["ok"] and r["support_g"] <= 0.05, r

@@ -43,8 +43,9 @@ def test_face_angle():
 
 
 def test_fleet_limit_matches_the_pulley_mesh():
-    """A cable leaving the groove tangentially at the limit angle minus a degree clears the flanges; at the
-    limit plus two degrees it cuts one."""
+    """A cable leaving the groove tangentially at the limit angle minus a degree clears the flanges, up or down;
+    at the limit plus two degrees down it cuts the lower flange (the limit is the lower, taller flange's: the
+    upper one stands 1.0 mm over the groove on a chamfer, so up it clears to a wider angle)."""
     import manifold3d
     params, hw = PartParams(), load_hardware()
     servo, r_cab, radius = hw.cable_servo, hw.cable_diameter_mm / 2, 7.2
@@ -64,8 +65,8 @@ def test_fleet_limit_matches_the_pulley_mesh():
         assert np.allclose(end, start + length * d)
         return (cyl ^ pulley).volume()
 
-    assert cut(lim - 1.0) < 1e-4
-    assert cut(lim + 2.0) > 1e-3
+    assert cut(lim - 1.0) < 1e-4 and cut(-(lim - 1.0)) < 1e-4
+    assert cut(-(lim + 2.0)) > 1e-3
 
 
 def test_inside_thumb_never_says_inside_where_the_manifold_is_not():

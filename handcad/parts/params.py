@@ -64,9 +64,11 @@ class PartParams:
     mount_plate_thickness: float = 3.0
     mount_plate_margin: float = 1.5       # plate beyond the flange outline (wall beside the case cut-out: this - servo_clearance)
     pulley_min_radius: float = 5.0        # groove radius lower bound (hub over the horn screws)
-    pulley_flange: float = 1.5            # flange height over the groove
-    pulley_flange_thickness: float = 1.0
+    pulley_flange: float = 1.5            # the lower flange's height over the groove
+    pulley_flange_thickness: float = 1.0  # the lower flange (on the bed when printed)
     pulley_groove_width: float = 1.5
+    pulley_top_flange: float = 1.0        # the upper flange's height over the groove: its underside a chamfer
+    pulley_top_rim: float = 0.4           # (parts/pulley.py) up from the groove (it prints without support), then a rim
     servo_travel_use: float = 0.8         # share of the servo's travel used for full flexion
     guide_tube_wall: float = 1.2          # printed guide tube around a cable hole rising from the palm floor
     fleet_margin_deg: float = 1.0         # a cable leaves its pulley at least this far inside the fleet-angle limit

@@ -17,6 +17,7 @@ import numpy as np
 
 from handcad.core.errors import InputError
 from handcad.design.poses import metacarpal_frame, open_abduction
+from handcad.parts.digits.shapes import teardrop
 from handcad.parts.finger import BED_DORSAL, BED_PALMAR, link_geom, shell_halves
 from handcad.parts.flexure import strip_shape, strip_volume
 from handcad.parts.geometry import box, cut, cylinder, on_bed, prism_x, transform
@@ -24,6 +25,14 @@ from handcad.parts.part import Part
 from handcad.parts.pet import pet_outline, pet_shape
 
 TRIM_SIZE = 1000.0   # half-space tools, mm (larger than any hand)
+# link 2 prints on its side face x = -width/2 (local x up): each half's bent profile is a prism along x, so it
+# stands as a flat extrusion with nothing overhanging; the bores across it are teardrops (side_print_tools).
+# (The metacarpal still prints on its mating face: on its side, its cable entry, slanting 1.4 mm under the palmar
+# face to the channel, needs the 3 mm knot-hole bore that then hangs; issue 14.)
+BED_SIDE = np.array([[0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+PRINT_UP_SIDE = (1.0, 0.0, 0.0)
+POCKET_CHAMFER_DEG = 35.0   # the strip pocket's up wall from the vertical, printed on the side (PrusaSlicer put 0.2 g of
+                            # support under 45 deg and 0.07 g under 40 deg, none under 35)
 
 
 def entry_local(design, g, entry_x: float = 0.0, side: int = 0) -> np.ndarray:
@@ -164,7 +173,7 @@ def build_thumb(design, params, hw, entry_x: float = 0.0, entry_side: int = 0) -
         if name.startswith("thumb_link1"):
             w = cut(w.intersect(keep_up))
         body = name.rsplit("_", 1)[0]
-        bed = BED_PALMAR if name.endswith("palmar") else BED_DORSAL
+        bed = BED_SIDE if body == "thumb_link2" else BED_PALMAR if name.endswith("palmar") else BED_DORSAL
         extra = {"convex_split": split} if body == "thumb_link2" else {}
         fast = {hw.finger_screw.key: 2} if name.endswith("palmar") else {}   # the palmar half is tapped
         parts.append(Part(name, "thumb", "pla", 1, w, body, on_bed(w, inv, bed),
@@ -216,6 +225,28 @@ def _metacarpal_halves(design, g, params, entry_x: float, entry_side: int):
     return cut(meta_pal, cylinder(d_entry / 2, e_out, ch), *fc_pal), cut(meta_dor, *fc_dor)
 
 
+def side_print_tools(g, z0, z1, screw_z):
+    """What a thumb link-2 half printed on its side (BED_SIDE) needs besides its pocket and channel: the
+    clamping screws' bores as teardrops pointing up (+x), and each strip pocket's up wall opened at :data:`POCKET_CHAMFER_DEG` to
+    the mating face (a flat ceiling there would hang over the strip's half thickness, and the PET's)."""
+    h, over, p2, t2 = g.half, 1.0, g.pocket_width / 2, g.strip_thickness / 2
+    td = t2 + g.pet_thickness                                 # the dorsal pocket's depth
+    k = math.tan(math.radians(POCKET_CHAMFER_DEG))            # the wall's run across per mm of height
+    pal = [_prism_z([(p2 - 0.01, -t2 - 0.01 * k), (p2 + (t2 + over) / k, over), (p2 - 0.01, over)], z0, z1)]
+    dor = [_prism_z([(p2 - 0.01, td + 0.01 * k), (p2 + (td + over) / k, -over), (p2 - 0.01, -over)], z0, z1)]
+    for sx in (-g.screw_x, g.screw_x):
+        pal.append(teardrop(g.screw_tap / 2, (sx, -h + g.screw_floor, screw_z), (sx, over, screw_z), PRINT_UP_SIDE))
+        dor.append(teardrop(g.screw_clearance / 2, (sx, -over, screw_z), (sx, h + over, screw_z), PRINT_UP_SIDE))
+    return pal, dor
+
+
+def _prism_z(points_xy, z0, z1):
+    """An (x, y) polygon extruded along z from z0 to z1."""
+    import cadquery as cq
+    wire = cq.Wire.makePolygon([cq.Vector(x, y, z0) for x, y in points_xy], close=True)
+    return cq.Solid.extrudeLinear(cq.Face.makeFromWires(wire), cq.Vector(0, 0, z1 - z0))
+
+
 def _link2_halves(g, params, j, lb, th):
     """(palmar, dorsal) halves of link 2 (proximal + distal, one rigid piece bent at theta_4t; metacarpal
     frame): the strip pocket, the cable channel to the tip anchor and the clamping screws."""
@@ -225,11 +256,10 @@ def _link2_halves(g, params, j, lb, th):
     z_strip1 = lb - params.tip_wall
     za, pa = j + g.gap / 2, j + g.gap / 2 + g.wedge(0)
     zc = 0.5 * (pa + miter_z)
-    tools_p = [box(-p2, p2, -g.strip_thickness / 2, over, za - over, z_strip1),
-               cylinder(g.channel_diameter / 2, (0, g.channel_y, za - over), (0, g.channel_y, zc)),
-               cylinder(g.anchor_diameter / 2, (0, -h - over, zc), (0, g.channel_y, zc))]   # into the channel, short of the strip pocket
-    tools_d = [box(-p2, p2, -over, g.strip_thickness / 2 + g.pet_thickness, za - over, z_strip1)]
-    for sx in (-g.screw_x, g.screw_x):
-        tools_p.append(cylinder(g.screw_tap / 2, (sx, -h + g.screw_floor, zc), (sx, over, zc)))
-        tools_d.append(cylinder(g.screw_clearance / 2, (sx, -over, zc), (sx, h + over, zc)))
+    t2 = g.strip_thickness / 2
+    side_p, side_d = side_print_tools(g, za - over, z_strip1, zc)
+    tools_p = [box(-p2, p2, -t2, over, za - over, z_strip1), *side_p,
+               teardrop(g.channel_diameter / 2, (0, g.channel_y, za - over), (0, g.channel_y, zc), PRINT_UP_SIDE),
+               teardrop(g.anchor_diameter / 2, (0, -h - over, zc), (0, g.channel_y, zc), PRINT_UP_SIDE)]   # into the channel, short of the strip pocket
+    tools_d = [box(-p2, p2, -over, t2 + g.pet_thickness, za - over, z_strip1), *side_d]
     return cut(pal, *tools_p), cut(dor, *tools_d)
