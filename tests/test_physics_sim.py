@@ -34,6 +34,31 @@ def test_the_child_sets_fingers_bend_their_base_first_in_simulation(child_set):
     assert all(v["proximal_first"] and v["proximal_half_s"] < v["distal_tenth_s"] for v in fo.values()), fo
 
 
+def test_an_unassisted_cylinder_stands_on_a_table_while_the_hand_closes(paper_set):
+    """Unassisted, the object stands on a table under gravity while the hand closes (as one the hand picks up),
+    then the table goes and the hold is tested: the paper hand holds a 70 mm cylinder so. The broken input, the
+    same object floating free without gravity while the fingers close (last stop's protocol), is knocked out of
+    the hand by the first digit that touches it."""
+    from handcad.physics import model as PM
+    from handcad.physics import simulate as SIM
+    from handcad.physics import trials as T
+    from handcad.physics.predict import table_iv
+    from handcad.physics.scene import AWAY_M, Scene, placement
+    sm = PM.build(paper_set)
+    scenes = {s: Scene(sm, s) for s in ("cylinder", "box")}
+    proto, obj = SIM.protocol(False), dict(table_iv()[0])
+    res = SIM.trial(scenes, sm, obj, 70.0, 50.0, False, proto)
+    sc = scenes["cylinder"]
+    assert res["held"], res
+    assert list(sc.m.geom_pos[sc.m.geom("table").id]) == [AWAY_M] * 3 and not sc.m.opt.gravity.any()
+    c, R, n = placement(sm.hand, obj, 70.0)
+    sc.set_object(SIM._dims(obj, 70.0), 50.0)
+    sc.set_pose(c, R)
+    T.close(sc, T.Driver(sc, obj["grasp"], obj["digits"]), False, proto)          # no gravity, no table
+    ok, moved = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"]), SIM._gravity(n, proto, sm.side), proto)
+    assert not ok and moved > proto["tolerance_mm"]
+
+
 def test_left_hand_is_the_mirror_image(paper_set):
     import mujoco
     from handcad.physics import model as PM

@@ -11,6 +11,9 @@ from handcad.physics.mjcf import MM, SimModel
 from handcad.physics.model import compile_model, hand_xml
 
 OBJECT_BITS = 'contype="1" conaffinity="6"'
+TABLE_BITS = 'contype="8" conaffinity="1"'     # touches the object only (the hand's geoms are (2|4, 1|5))
+TABLE_HALF_MM = (300.0, 300.0, 2.0)            # the support an unassisted object stands on while the hand closes
+AWAY_M = 10.0                                  # where the table waits when it is not used
 
 
 def _object_xml(shape: str) -> str:
@@ -19,7 +22,16 @@ def _object_xml(shape: str) -> str:
     geom = ('type="cylinder" size="0.1 0.1"' if shape == "cylinder" else 'type="box" size="0.1 0.1 0.1"')
     return (f'<body name="object" pos="0 -0.2 0.1"><freejoint name="object"/>'
             f'<geom name="object" {geom} {OBJECT_BITS} friction="0 0 0" condim="4" '
-            f'solref="0.004 1" solimp="0.95 0.99 0.0005" margin="0" mass="0.05" rgba="0.2 0.6 0.9 0.6"/></body>')
+            f'solref="0.004 1" solimp="0.95 0.99 0.0005" margin="0" mass="0.05" rgba="0.2 0.6 0.9 0.6"/></body>'
+            + _table_xml())
+
+
+def _table_xml() -> str:
+    from handcad.core import templates
+    mu = float(templates.load("grasp_tests")["protocol"]["table_friction"])
+    size = " ".join(f"{v * MM:g}" for v in TABLE_HALF_MM)
+    return (f'<geom name="table" type="box" size="{size}" pos="{AWAY_M:g} {AWAY_M:g} {AWAY_M:g}" {TABLE_BITS} '
+            f'friction="{mu:g} 0.005 0.0001" condim="4" solref="0.004 1" rgba="0.6 0.5 0.4 0.4" group="5"/>')
 
 
 class Scene:
@@ -68,6 +80,36 @@ class Scene:
         self.d.qpos[self.qadr:self.qadr + 3] = c
         self.d.qpos[self.qadr + 3:self.qadr + 7] = q
         self.d.qvel[self.vadr:self.vadr + 6] = 0.0
+
+    def support_extent(self, direction) -> float:
+        """How far (m) the object reaches from its centre along a unit direction (world)."""
+        u = np.asarray(direction, float) / np.linalg.norm(direction)
+        R = self.d.xmat[self.body].reshape(3, 3)
+        half = self.m.geom_size[self.geom]
+        local = R.T @ u
+        if self.shape == "cylinder":
+            return float(half[1] * abs(local[2]) + half[0] * math.hypot(local[0], local[1]))
+        return float(np.abs(local) @ half)
+
+    def place_table(self, gravity_dir) -> None:
+        """The table under the object (its top face touching the object's lowest point along gravity), square
+        to gravity (runs mj_forward)."""
+        import mujoco
+        g = np.asarray(gravity_dir, float) / np.linalg.norm(gravity_dir)
+        mujoco.mj_forward(self.m, self.d)
+        k = self.m.geom("table").id
+        c = self.d.xpos[self.body] + g * (self.support_extent(g) + TABLE_HALF_MM[2] * MM)
+        z = -g
+        x = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
+        x /= np.linalg.norm(x)
+        q = np.zeros(4)
+        mujoco.mju_mat2Quat(q, np.column_stack([x, np.cross(z, x), z]).ravel())
+        self.m.geom_pos[k], self.m.geom_quat[k] = c, q
+        mujoco.mj_forward(self.m, self.d)
+
+    def remove_table(self) -> None:
+        k = self.m.geom("table").id
+        self.m.geom_pos[k] = [AWAY_M] * 3
 
     def object_pos(self) -> np.ndarray:
         return self.d.xpos[self.body].copy()

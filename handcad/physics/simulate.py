@@ -2,8 +2,9 @@
 
 * flexion order: every finger closes freely (no object); the proximal joint must reach half its range
   before the distal reaches a tenth (the paper's Fig. 7e);
-* the largest cylinder held, unassisted (free from the start) and assisted (held still until the hand
-  has closed), by bisection over the protocol's diameter range, at the protocol's test mass;
+* the largest cylinder held, unassisted (standing on a table under gravity while the hand closes, the
+  table taken away when it has closed) and assisted (held still until the hand has closed), by a scan of
+  the protocol's diameter range and a bisection above the largest held, at the protocol's test mass;
 * the smallest object held: a card of each protocol thickness in the lateral grasp;
 * the largest mass held per Table IV object (assisted; geometric bisection over the mass range; the
   closing is simulated once per object and every mass starts from its end state).
@@ -30,7 +31,7 @@ from handcad.physics import trials as T
 from handcad.physics.predict import table_iv
 from handcad.physics.scene import Scene, placement
 
-QUICK = {"bisect_steps": 2, "mass_steps": 2, "hold_s": 0.3, "close_s": 0.9, "settle_s": 0.1}
+QUICK = {"bisect_steps": 2, "mass_steps": 2, "hold_s": 0.3, "close_s": 0.9, "settle_s": 0.1, "cylinder_scan_mm": 40.0}
 
 
 def protocol(quick: bool = False) -> dict:
@@ -54,9 +55,10 @@ def trial(scenes, sm, obj, size, mass_g, assisted, proto) -> dict:
     c, R, n = placement(sm.hand, obj, size)
     sc.set_object(_dims(obj, size), mass_g)
     sc.set_pose(c, R)
+    g = _gravity(n, proto, sm.side)
     try:
-        T.close(sc, T.Driver(sc, obj["grasp"], obj["digits"]), assisted, proto)
-        ok, moved = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"]), _gravity(n, proto, sm.side), proto)
+        T.close(sc, T.Driver(sc, obj["grasp"], obj["digits"]), assisted, proto, g)
+        ok, moved = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"]), g, proto)
     except T.Diverged:
         return {"held": False, "diverged": True}         # not held: MuJoCo's reset would read as anything
     return {"held": bool(ok), "moved_mm": float(min(moved, 1e4))}
@@ -102,14 +104,24 @@ def flexion_order(sm, scenes, proto) -> dict:
 
 
 def largest_cylinder(sm, scenes, assisted, proto) -> dict:
+    """The largest cylinder held: a scan of the protocol's range every ``cylinder_scan_mm`` (a power grasp
+    need not hold the small ones: an unassisted 40 mm cylinder slips through the closing fingers), then a
+    bisection between the largest held and the next size up."""
     obj = dict(table_iv()[0])
-    lo, hi = proto["cylinder_range_mm"]
-    if not trial(scenes, sm, obj, lo, proto["test_mass_g"], assisted, proto)["held"]:
-        return {"largest_mm": None, "tried_from_mm": lo}
+    lo, hi = (float(v) for v in proto["cylinder_range_mm"])
+    held = lambda size: trial(scenes, sm, obj, size, proto["test_mass_g"], assisted, proto)["held"]
+    step = float(proto["cylinder_scan_mm"])
+    sizes = [float(v) for v in np.arange(lo, hi + 1e-9, step)]
+    scan = {size: held(size) for size in sizes}
+    ok = [size for size, h in scan.items() if h]
+    if not ok:
+        return {"largest_mm": None, "scan_mm": sizes, "held_mm": []}
+    a = max(ok)
+    b = min(a + step, hi)
     for _ in range(int(proto["bisect_steps"])):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if trial(scenes, sm, obj, mid, proto["test_mass_g"], assisted, proto)["held"] else (lo, mid)
-    return {"largest_mm": lo, "resolution_mm": hi - lo}
+        mid = 0.5 * (a + b)
+        a, b = (mid, b) if held(mid) else (a, mid)
+    return {"largest_mm": a, "resolution_mm": b - a, "held_mm": ok}
 
 
 def smallest_object(sm, scenes, proto) -> dict:

@@ -121,21 +121,33 @@ def run_until(scene, driver, t_end: float, pin=None) -> None:
             d.qvel[v:v + 6] = 0.0
 
 
-def close(scene, driver, assisted: bool, proto: dict) -> None:
-    """Reset the hand to its open pose with the object where it was set, and close the hand on it (the
-    object held still when assisted)."""
+def close(scene, driver, assisted: bool, proto: dict, gravity_dir=None) -> None:
+    """Reset the hand to its open pose with the object where it was set, and close the hand on it: held still
+    when assisted; else standing on a table under gravity (``gravity_dir``), as an object the hand picks up,
+    and the table taken away when the hand has closed (without ``gravity_dir``: floating free)."""
     import mujoco
     m, d = scene.m, scene.d
     obj = d.qpos[scene.qadr:scene.qadr + 7].copy()
     mujoco.mj_resetData(m, d)
     d.qpos[scene.qadr:scene.qadr + 7] = obj
     m.opt.gravity[:] = 0.0
+    scene.remove_table()
     driver.start(d)
     mujoco.mj_forward(m, d)
     if driver.power:
         seat_on_palm(scene, float(proto["clearance_mm"]))
     obj = clear_start(scene, float(proto["clearance_mm"]))
-    run_until(scene, driver, max(float(proto["close_s"]), driver.end_s), obj if assisted else None)
+    table = not assisted and gravity_dir is not None
+    if table:
+        scene.place_table(gravity_dir)
+        g = np.asarray(gravity_dir, float)
+        m.opt.gravity[:] = 9.80665 * g / np.linalg.norm(g)
+    try:
+        run_until(scene, driver, max(float(proto["close_s"]), driver.end_s), obj if assisted else None)
+    finally:
+        if table:
+            scene.remove_table()
+            m.opt.gravity[:] = 0.0
 
 
 def seat_on_palm(scene, clearance_mm: float, reach_mm: float = 150.0) -> None:
