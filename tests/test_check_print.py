@@ -157,10 +157,11 @@ def test_prusaslicer_puts_no_support_under_the_pulley(tmp_path):
     assert r["ok"] and r["support_g"] <= 0.05, r
 
 
-def test_the_thumbs_bent_link_prints_on_its_side_without_support():
-    """Each thumb link-2 half stands on its side face: a flat extrusion of its bent profile, the screw bores
-    teardrops, the strip pocket's upper wall opened at 35 deg from the vertical: no overhang. The broken input, the same half on its
-    mating face as it was printed, hangs the bent tip's underside (several hundred mm2)."""
+def test_the_thumbs_links_print_on_their_side_without_support():
+    """Each thumb link half stands on its side face: a flat extrusion of its profile (link 2 bent, the metacarpal
+    trimmed by the hub plane), the bores teardrops (the steep cable entry round, ending in a cone), the strip
+    pocket's upper wall opened at 35 deg from the vertical: no overhang. The broken input, link 2's palmar half
+    on its mating face as it was printed, hangs the bent tip's underside (several hundred mm2)."""
     from handcad.core.catalogue import load_hardware
     from handcad.design import schema as D
     from handcad.parts.finger import BED_PALMAR
@@ -171,22 +172,28 @@ def test_the_thumbs_bent_link_prints_on_its_side_without_support():
     design = D.paper_design()
     parts = {p.name: p for p in build_thumb(design, PartParams(), load_hardware())}
     inv = np.linalg.inv(metacarpal_frame(design, open_abduction(design)))
-    for name in ("thumb_link2_palmar", "thumb_link2_dorsal"):
+    for name in ("thumb_link1_palmar", "thumb_link1_dorsal", "thumb_link2_palmar", "thumb_link2_dorsal"):
         p = parts[name]
         assert area(transform(p.shape, p.print_transform))["area_mm2"] == 0.0, name
+    from handcad.parts.thumb import entry_x_max, thumb_geom
+    lim = entry_x_max(thumb_geom(design, PartParams(), load_hardware()), PartParams())
+    for x in (-lim, 0.5 * lim, lim):        # the cable entry across the palmar face: steep (round, coned) or not
+        p = next(p for p in build_thumb(design, PartParams(), load_hardware(), entry_x=x) if p.name == "thumb_link1_palmar")
+        assert area(transform(p.shape, p.print_transform))["area_mm2"] == 0.0, x
     p = parts["thumb_link2_palmar"]
     flat = area(transform(p.shape, on_bed(p.shape, inv, BED_PALMAR)))
     assert flat["area_mm2"] > 300.0
 
 
 @NEEDS_SLICER
-def test_prusaslicer_puts_no_support_under_the_thumbs_bent_link(tmp_path):
+@pytest.mark.parametrize("name", ["thumb_link1_palmar", "thumb_link2_palmar"])
+def test_prusaslicer_puts_no_support_under_the_thumbs_links(tmp_path, name):
     from handcad.core.catalogue import load_hardware
     from handcad.design import schema as D
     from handcad.parts.geometry import transform
     from handcad.parts.params import PartParams
     from handcad.parts.thumb import build_thumb
-    p = next(p for p in build_thumb(D.paper_design(), PartParams(), load_hardware()) if p.name == "thumb_link2_palmar")
+    p = next(p for p in build_thumb(D.paper_design(), PartParams(), load_hardware()) if p.name == name)
     M.write_stl(tmp_path / "p.stl", tessellate(transform(p.shape, p.print_transform)))
     r = SL.slice_part(tmp_path / "p.stl", material("pla"), printer_profile(None), tmp_path)
     assert r["ok"] and r["support_g"] <= 0.05, r

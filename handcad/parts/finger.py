@@ -159,13 +159,15 @@ def _check_lengths(links, ranges, finger: str, params) -> None:
 # --- one link's shell halves (local frame) -----------------------------------
 
 def shell_halves(g: LinkGeom, a: float, b: float, wedge_a: int | None, wedge_b: int | None,
-                 channel_end: float | None, anchor_z: float | None, screw_z: float, base_link: bool = False):
+                 channel_end: float | None, anchor_z: float | None, screw_z: float, base_link: bool = False,
+                 channel_up=None):
     """(palmar, dorsal) halves of a straight link between joint centres a < b.
 
     ``wedge_a`` / ``wedge_b``: joint index of a flexure at that end (None: the end
     is flush at a / b: a fingertip). ``channel_end``: where the cable channel stops
     (None: through); ``anchor_z``: a knot hole from the palmar face to the channel.
     ``base_link``: link 1, whose channel slopes from ``channel_y_base`` at a to ``channel_y`` at b.
+    ``channel_up``: the print-up direction of a half printed on its side (the thumb's): the channel a teardrop.
     """
     h = g.half
     za = a + g.gap / 2 if wedge_a is not None else a
@@ -180,9 +182,13 @@ def shell_halves(g: LinkGeom, a: float, b: float, wedge_a: int | None, wedge_b: 
     z_end = channel_end if channel_end is not None else zb + over
     y_a = g.channel_y_base if base_link else g.channel_y
     slope = (g.channel_y - y_a) / (zb - za)
-    tools_p = [box(-p2, p2, -g.strip_thickness / 2, over, za - over, zb + over),
-               cylinder(g.channel_diameter / 2, (0, y_a - slope * over, za - over),
-                        (0, y_a + slope * (z_end - za), z_end))]
+    c0, c1 = (0, y_a - slope * over, za - over), (0, y_a + slope * (z_end - za), z_end)
+    if channel_up is None:
+        channel = cylinder(g.channel_diameter / 2, c0, c1)
+    else:
+        from handcad.parts.digits.shapes import teardrop
+        channel = teardrop(g.channel_diameter / 2, c0, c1, channel_up)
+    tools_p = [box(-p2, p2, -g.strip_thickness / 2, over, za - over, zb + over), channel]
     if anchor_z is not None:
         tools_p.append(cylinder(g.anchor_diameter / 2, (0, -h - over, anchor_z),
                                 (0, g.channel_y, anchor_z)))   # into the channel, short of the strip pocket

@@ -25,12 +25,14 @@ from handcad.parts.part import Part
 from handcad.parts.pet import pet_outline, pet_shape
 
 TRIM_SIZE = 1000.0   # half-space tools, mm (larger than any hand)
-# link 2 prints on its side face x = -width/2 (local x up): each half's bent profile is a prism along x, so it
-# stands as a flat extrusion with nothing overhanging; the bores across it are teardrops (side_print_tools).
-# (The metacarpal still prints on its mating face: on its side, its cable entry, slanting 1.4 mm under the palmar
-# face to the channel, needs the 3 mm knot-hole bore that then hangs; issue 14.)
+# the thumb's links print on their side face x = -width/2 (local x up): each half's profile (link 2 bent, the
+# metacarpal trimmed by the hub plane, which contains the x direction) is a prism along x, so it stands as a
+# flat extrusion with nothing overhanging; the bores across it are teardrops (side_print_tools, entry_tools)
+# and the pocket-wide feather cuts at the root step out at POCKET_CHAMFER_DEG (feather_cuts).
 BED_SIDE = np.array([[0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 PRINT_UP_SIDE = (1.0, 0.0, 0.0)
+ENTRY_STEEP_DEG = 30.0      # a cable entry bore steeper than this (from the horizontal, printed) is round
+ENTRY_TIP_DEG = 25.0        # ... and ends in a cone of this half-angle
 POCKET_CHAMFER_DEG = 35.0   # the strip pocket's up wall from the vertical, printed on the side (PrusaSlicer put 0.2 g of
                             # support under 45 deg and 0.07 g under 40 deg, none under 35)
 
@@ -122,11 +124,26 @@ def feather_cuts(g, theta_2t_deg, wall):
     def tip(c, x_half, y0):
         return box(-x_half, x_half, y0, TRIM_SIZE, -TRIM_SIZE, (c + wall) * cot)
 
+    def step(c, c_outer, y0):
+        """A pocket-wide cut above a link-wide one (cut back at ``c_outer``): its +x wall (print-up, the link on
+        its side) slopes out at POCKET_CHAMFER_DEG from the vertical down to the wide cut, not a ceiling."""
+        z1, z0 = (c + wall) * cot, (c_outer + wall) * cot
+        x_lo = p2 + max(z1 - z0, 0.0) / math.tan(math.radians(POCKET_CHAMFER_DEG))
+        pts = [(-p2, -TRIM_SIZE), (-p2, z1), (p2, z1), (x_lo, z0), (x_lo, -TRIM_SIZE)]
+        return prism_y(pts, y0, TRIM_SIZE)
+
     floor = g.strip_thickness / 2 + g.pet_thickness          # dorsal pocket floor
     roof = g.channel_y + g.channel_diameter / 2              # palmar channel's roof
-    palmar = [tip(-h, w2, -h - over), tip(roof, p2, g.channel_y)]   # from the channel axis: no cusp beside it
-    dorsal = [tip(0.0, w2, -over), tip(floor, p2, -over)]
+    palmar = [tip(-h, w2, -h - over), step(roof, -h, g.channel_y)]   # from the channel axis: no cusp beside it
+    dorsal = [tip(0.0, w2, -over), step(floor, 0.0, -over)]
     return palmar, dorsal, max(floor, roof, 0.0) * cot + wall * cot
+
+
+def prism_y(points_xz, y0, y1):
+    """An (x, z) polygon extruded along y from y0 to y1."""
+    import cadquery as cq
+    wire = cq.Wire.makePolygon([cq.Vector(x, y0, z) for x, z in points_xz], close=True)
+    return cq.Solid.extrudeLinear(cq.Face.makeFromWires(wire), cq.Vector(0, y1 - y0, 0))
 
 
 def hub_radius(design, params, hw) -> float:
@@ -173,7 +190,7 @@ def build_thumb(design, params, hw, entry_x: float = 0.0, entry_side: int = 0) -
         if name.startswith("thumb_link1"):
             w = cut(w.intersect(keep_up))
         body = name.rsplit("_", 1)[0]
-        bed = BED_SIDE if body == "thumb_link2" else BED_PALMAR if name.endswith("palmar") else BED_DORSAL
+        bed = BED_SIDE
         extra = {"convex_split": split} if body == "thumb_link2" else {}
         fast = {hw.finger_screw.key: 2} if name.endswith("palmar") else {}   # the palmar half is tapped
         parts.append(Part(name, "thumb", "pla", 1, w, body, on_bed(w, inv, bed),
@@ -210,23 +227,44 @@ def _metacarpal_halves(design, g, params, entry_x: float, entry_side: int):
     h, over = g.half, 1.0
     root = -h / math.tan(math.radians(th.theta_2t)) - h
     z_strip0 = 0.5 * j
-    meta_pal, meta_dor = shell_halves(g, root, j, None, 0, None, None, 0.5 * (z_strip0 + j - g.gap / 2 - g.wedge(0)))
+    screw_z = 0.5 * (z_strip0 + j - g.gap / 2 - g.wedge(0))
+    meta_pal, meta_dor = shell_halves(g, root, j, None, 0, None, None, screw_z, channel_up=PRINT_UP_SIDE)
     e = entry_local(design, g, entry_x, entry_side)[:3]
     if abs(entry_x) > entry_x_max(g, params) + 1e-9:
         raise InputError("thumb entry_x", entry_x, f"must be within +-{entry_x_max(g, params):.2f} mm")
     ch = np.array([0.0, g.channel_y, e[2]])
-    e_out = e - over * (ch - e) / np.linalg.norm(ch - e)      # the entry hole, from outside the face to the channel
+    d_entry = g.channel_diameter if entry_side else g.anchor_diameter
+    # the entry hole, from outside the face to the channel: started far enough out that its end disc clears the
+    # face even where the hole meets it at a slant (a disc ending inside would leave a flat ceiling)
+    u = (ch - e) / np.linalg.norm(ch - e)
+    e_out = e - (over + d_entry / max(abs(float(u @ entry_normal(g, entry_side))), 0.2)) * u
     fc_pal, fc_dor, z_feather = feather_cuts(g, th.theta_2t, params.thumb_trim_wall)
     if z_feather >= z_strip0:
         raise InputError("thumb.theta_2t", th.theta_2t, f"metacarpal too flat: its feather edges on the hub plane "
                          f"are cut back to z = {z_feather:.1f} mm, past the flexure strip's start at {z_strip0:.1f} mm")
     # a side entry runs level with the channel between the strip pocket and the palmar face: the channel's bore
-    d_entry = g.channel_diameter if entry_side else g.anchor_diameter
-    return cut(meta_pal, cylinder(d_entry / 2, e_out, ch), *fc_pal), cut(meta_dor, *fc_dor)
+    side_p, side_d = side_print_tools(g, root - over, j, screw_z)
+    return (cut(meta_pal, *entry_tools(d_entry / 2, e_out, ch), *fc_pal, *side_p),
+            cut(meta_dor, *fc_dor, *side_d))
+
+
+def entry_tools(r, a, b):
+    """The cable's entry bore from a (outside the face) to b (the channel), for a link printed on its side
+    (+x up): a bore steeper than :data:`ENTRY_STEEP_DEG` is round and, rising, ends in a cone of
+    :data:`ENTRY_TIP_DEG` half-angle (a flat end there would be a ceiling); a flatter one is a teardrop."""
+    import cadquery as cq
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    ax = (b - a) / np.linalg.norm(b - a)
+    if abs(ax[0]) < math.sin(math.radians(ENTRY_STEEP_DEG)):
+        return [teardrop(r, a, b, PRINT_UP_SIDE)]
+    if ax[0] <= 0:
+        return [cylinder(r, a, b)]
+    tip = r / math.tan(math.radians(ENTRY_TIP_DEG))
+    return [cylinder(r, a, b).fuse(cq.Solid.makeCone(r, 0.0, tip, cq.Vector(*b), cq.Vector(*ax))).clean()]
 
 
 def side_print_tools(g, z0, z1, screw_z):
-    """What a thumb link-2 half printed on its side (BED_SIDE) needs besides its pocket and channel: the
+    """What a thumb link half printed on its side (BED_SIDE) needs besides its pocket and channel: the
     clamping screws' bores as teardrops pointing up (+x), and each strip pocket's up wall opened at :data:`POCKET_CHAMFER_DEG` to
     the mating face (a flat ceiling there would hang over the strip's half thickness, and the PET's)."""
     h, over, p2, t2 = g.half, 1.0, g.pocket_width / 2, g.strip_thickness / 2
