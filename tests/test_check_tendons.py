@@ -152,3 +152,32 @@ def test_route_through_another_finger_couples_it():
     rep = length_checks(t, _thumb_model(), LIMITS, design_poses)
     bad = failed(rep, "tendon_length_poses")
     assert bad and "middle closed" in bad[0].note
+
+
+def test_the_v1_thumb_cables_length_over_abduction_is_measured():
+    """``tendon_length_abduction`` on a v1 set: the free run from the thumb cable's last palm guide to its
+    entry into the metacarpal, the entry moving with the thumb over its abduction range. Hand calculation: an
+    entry 10 mm off the abduction axis, the guide 30 mm off it in line at the open abduction: 20 mm open,
+    sqrt(30^2 + 10^2 - 2 x 30 x 10 cos 45 deg) at the range's ends (+-45 deg): span 3.995 mm. An entry on the
+    axis (the fix issue 13 asks for) keeps the length: span 0."""
+    import math
+
+    import numpy as np
+
+    from handcad.check.mating import abduction_span
+    from handcad.design import schema as D
+    d = D.paper_design()
+    for th in (0.3, 2.0):
+        e = np.array([10 * math.cos(th), 10 * math.sin(th), 5.0])
+        g = 3.0 * e * np.array([1.0, 1.0, 0.0]) + np.array([0.0, 0.0, 5.0])
+        lo, hi, n, span = abduction_span(d, g, e, 9)
+        assert (lo, hi, n) == (pytest.approx(20.0), pytest.approx(math.sqrt(1000 - 600 * math.cos(math.pi / 4))), 9)
+        assert span == pytest.approx(3.995, abs=1e-3)
+    assert abduction_span(d, [40.0, -7.0, 3.0], [0.0, 0.0, 6.0], 9)[3] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_paper_sets_thumb_cable_changes_length_an_open_gap(paper_set):
+    from handcad.check.run import check_folder
+    rep = check_folder(paper_set, motion=False)
+    row = next(r for r in rep.results if r.name == "tendon_length_abduction")
+    assert not row.ok and row.gap and 7.0 < row.figure < 10.0, row

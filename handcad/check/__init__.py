@@ -40,7 +40,9 @@ per part (from the STL file; PET sheets and bought envelopes from ``hand.glb``)
 mating
     ``contact_clearance``: every pair of the manifest's ``contacts`` has its
     minimum gap inside the intended range. ``static_overlap``: no two other
-    parts intersect at the open pose.
+    parts intersect at the open pose. The palm's recorded cable routes: ``cable_route`` (no run cuts a
+    part), ``cable_fleet_angle``, ``cable_entry_angle``, and for the thumb's flexion cable
+    ``tendon_length_abduction`` (the free run to its entry over the abduction range).
 motion
     every finger open -> closed in :attr:`~handcad.check.limits.Limits.sweep_steps` steps (rigid
     bodies of ``poses.body_transforms``, :mod:`handcad.design.poses`), the thumb over a grid of its

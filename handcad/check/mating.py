@@ -89,4 +89,24 @@ def cable_route_checks(model: Model, limits: Limits) -> Report:
                 ea = float(route["entry_face_angle_deg"])
                 rep.add("cable_entry_angle", (owner,), ea >= ENTRY_MIN_ANGLE_DEG, ea, ENTRY_MIN_ANGLE_DEG, "deg",
                         f"{label}: onto the metacarpal's entry face")
+            if route["servo"] == "thumb_flexion" and model.design is not None and len(pts) >= 2:
+                lo, hi, n, span = abduction_span(model.design, pts[-2], pts[-1], limits.abduction_samples)
+                lim = limits.tendon_length_max_mm
+                rep.add("tendon_length_abduction", (owner,), span <= lim, span, lim, "mm",
+                        f"{label}: from its last palm guide to the metacarpal's entry, {n} abductions over the "
+                        f"range, {lo:.2f}..{hi:.2f} mm")
     return rep
+
+
+def abduction_span(design, guide, entry, samples: int) -> tuple[float, float, int, float]:
+    """The free run from a palm-fixed guide point to the thumb's cable entry (world, at the open abduction) as
+    the thumb abducts over its range (the entry moves with the metacarpal): (shortest, longest, samples, span)
+    mm. Zero only for an entry on the abduction axis."""
+    from handcad.design.poses import metacarpal_frame, open_abduction
+    M0 = np.linalg.inv(metacarpal_frame(design, open_abduction(design)))
+    e = M0 @ np.append(np.asarray(entry, float), 1.0)
+    g = np.asarray(guide, float)
+    n = max(int(samples), 2)
+    ls = [float(np.linalg.norm(g - (metacarpal_frame(design, a) @ e)[:3]))
+          for a in np.linspace(*design.joint_ranges.thumb_abduction, n)]
+    return min(ls), max(ls), n, max(ls) - min(ls)
