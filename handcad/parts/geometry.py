@@ -23,10 +23,32 @@ def cylinder(r, p0, p1) -> cq.Solid:
     return cq.Solid.makeCylinder(r, float(np.linalg.norm(d)), cq.Vector(*p0), cq.Vector(*d))
 
 
+def _prism(points, axis: int, a0: float, a1: float) -> cq.Solid:
+    """A polygon in the plane normal to coordinate ``axis`` (its two other coordinates, in order), extruded
+    along that axis from a0 to a1."""
+    i, j = [k for k in range(3) if k != axis]
+
+    def at(p, a):
+        v = [0.0, 0.0, 0.0]
+        v[i], v[j], v[axis] = p[0], p[1], a
+        return cq.Vector(*v)
+    wire = cq.Wire.makePolygon([at(p, a0) for p in points], close=True)
+    return cq.Solid.extrudeLinear(cq.Face.makeFromWires(wire), at((0.0, 0.0), a1 - a0))
+
+
 def prism_x(points_yz, x0, x1) -> cq.Solid:
     """A side profile (y, z) polygon extruded along x from x0 to x1."""
-    wire = cq.Wire.makePolygon([cq.Vector(x0, y, z) for y, z in points_yz], close=True)
-    return cq.Solid.extrudeLinear(cq.Face.makeFromWires(wire), cq.Vector(x1 - x0, 0, 0))
+    return _prism(points_yz, 0, x0, x1)
+
+
+def prism_y(points_xz, y0, y1) -> cq.Solid:
+    """An (x, z) polygon extruded along y from y0 to y1."""
+    return _prism(points_xz, 1, y0, y1)
+
+
+def prism_z(points_xy, z0, z1) -> cq.Solid:
+    """An (x, y) polygon extruded along z from z0 to z1."""
+    return _prism(points_xy, 2, z0, z1)
 
 
 def fuse(*shapes) -> cq.Shape:

@@ -18,9 +18,9 @@ import numpy as np
 from handcad.core.errors import InputError
 from handcad.design.poses import metacarpal_frame, open_abduction
 from handcad.parts.digits.shapes import teardrop
-from handcad.parts.finger import BED_DORSAL, BED_PALMAR, link_geom, shell_halves
+from handcad.parts.finger import BED_DORSAL, link_geom, shell_halves
 from handcad.parts.flexure import strip_shape, strip_volume
-from handcad.parts.geometry import box, cut, cylinder, on_bed, prism_x, transform
+from handcad.parts.geometry import box, cut, cylinder, on_bed, prism_x, prism_y, prism_z, transform
 from handcad.parts.part import Part
 from handcad.parts.pet import pet_outline, pet_shape
 
@@ -30,7 +30,7 @@ TRIM_SIZE = 1000.0   # half-space tools, mm (larger than any hand)
 # flat extrusion with nothing overhanging; the bores across it are teardrops (side_print_tools, entry_tools)
 # and the pocket-wide feather cuts at the root step out at POCKET_CHAMFER_DEG (feather_cuts).
 BED_SIDE = np.array([[0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
-PRINT_UP_SIDE = (1.0, 0.0, 0.0)
+PRINT_UP_SIDE = tuple(float(v) for v in BED_SIDE[2, :3])    # the local direction BED_SIDE turns to print-up (+x)
 ENTRY_STEEP_DEG = 30.0      # a cable entry bore steeper than this (from the horizontal, printed) is round
 ENTRY_TIP_DEG = 25.0        # ... and ends in a cone of this half-angle
 POCKET_CHAMFER_DEG = 35.0   # the strip pocket's up wall from the vertical, printed on the side (PrusaSlicer put 0.2 g of
@@ -137,13 +137,6 @@ def feather_cuts(g, theta_2t_deg, wall):
     palmar = [tip(-h, w2, -h - over), step(roof, -h, g.channel_y)]   # from the channel axis: no cusp beside it
     dorsal = [tip(0.0, w2, -over), step(floor, 0.0, -over)]
     return palmar, dorsal, max(floor, roof, 0.0) * cot + wall * cot
-
-
-def prism_y(points_xz, y0, y1):
-    """An (x, z) polygon extruded along y from y0 to y1."""
-    import cadquery as cq
-    wire = cq.Wire.makePolygon([cq.Vector(x, y0, z) for x, z in points_xz], close=True)
-    return cq.Solid.extrudeLinear(cq.Face.makeFromWires(wire), cq.Vector(0, y1 - y0, 0))
 
 
 def hub_radius(design, params, hw) -> float:
@@ -270,19 +263,12 @@ def side_print_tools(g, z0, z1, screw_z):
     h, over, p2, t2 = g.half, 1.0, g.pocket_width / 2, g.strip_thickness / 2
     td = t2 + g.pet_thickness                                 # the dorsal pocket's depth
     k = math.tan(math.radians(POCKET_CHAMFER_DEG))            # the wall's run across per mm of height
-    pal = [_prism_z([(p2 - 0.01, -t2 - 0.01 * k), (p2 + (t2 + over) / k, over), (p2 - 0.01, over)], z0, z1)]
-    dor = [_prism_z([(p2 - 0.01, td + 0.01 * k), (p2 + (td + over) / k, -over), (p2 - 0.01, -over)], z0, z1)]
+    pal = [prism_z([(p2 - 0.01, -t2 - 0.01 * k), (p2 + (t2 + over) / k, over), (p2 - 0.01, over)], z0, z1)]
+    dor = [prism_z([(p2 - 0.01, td + 0.01 * k), (p2 + (td + over) / k, -over), (p2 - 0.01, -over)], z0, z1)]
     for sx in (-g.screw_x, g.screw_x):
         pal.append(teardrop(g.screw_tap / 2, (sx, -h + g.screw_floor, screw_z), (sx, over, screw_z), PRINT_UP_SIDE))
         dor.append(teardrop(g.screw_clearance / 2, (sx, -over, screw_z), (sx, h + over, screw_z), PRINT_UP_SIDE))
     return pal, dor
-
-
-def _prism_z(points_xy, z0, z1):
-    """An (x, y) polygon extruded along z from z0 to z1."""
-    import cadquery as cq
-    wire = cq.Wire.makePolygon([cq.Vector(x, y, z0) for x, y in points_xy], close=True)
-    return cq.Solid.extrudeLinear(cq.Face.makeFromWires(wire), cq.Vector(0, 0, z1 - z0))
 
 
 def _link2_halves(g, params, j, lb, th):

@@ -112,8 +112,7 @@ def largest_cylinder(sm, scenes, assisted, proto) -> dict:
     held = lambda size: trial(scenes, sm, obj, size, proto["test_mass_g"], assisted, proto)["held"]
     step = float(proto["cylinder_scan_mm"])
     sizes = [float(v) for v in np.arange(lo, hi + 1e-9, step)]
-    scan = {size: held(size) for size in sizes}
-    ok = [size for size, h in scan.items() if h]
+    ok = [size for size in sizes if held(size)]
     if not ok:
         return {"largest_mm": None, "scan_mm": sizes, "held_mm": []}
     a = max(ok)
