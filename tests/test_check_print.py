@@ -159,7 +159,8 @@ def test_prusaslicer_puts_no_support_under_the_pulley(tmp_path):
 
 def test_the_thumbs_links_print_on_their_side_without_support():
     """Each thumb link half stands on its side face: a flat extrusion of its profile (link 2 bent, the metacarpal
-    trimmed by the hub plane), the bores teardrops (the steep cable entry round, ending in a cone), the strip
+    trimmed by the hub plane, its chimney a fin across the full width), the bores teardrops (the chimney's mouth,
+    the bore down the abduction axis and the root's bend included, for flat to steep metacarpals), the strip
     pocket's upper wall opened at 35 deg from the vertical: no overhang. The broken input, link 2's palmar half
     on its mating face as it was printed, hangs the bent tip's underside (several hundred mm2)."""
     from handcad.core.catalogue import load_hardware
@@ -175,11 +176,11 @@ def test_the_thumbs_links_print_on_their_side_without_support():
     for name in ("thumb_link1_palmar", "thumb_link1_dorsal", "thumb_link2_palmar", "thumb_link2_dorsal"):
         p = parts[name]
         assert area(transform(p.shape, p.print_transform))["area_mm2"] == 0.0, name
-    from handcad.parts.thumb import entry_x_max, thumb_geom
-    lim = entry_x_max(thumb_geom(design, PartParams(), load_hardware()), PartParams())
-    for x in (-lim, 0.5 * lim, lim):        # the cable entry across the palmar face: steep (round, coned) or not
-        p = next(p for p in build_thumb(design, PartParams(), load_hardware(), entry_x=x) if p.name == "thumb_link1_palmar")
-        assert area(transform(p.shape, p.print_transform))["area_mm2"] == 0.0, x
+    from dataclasses import replace
+    for t2 in (5.0, 20.0, 70.0):     # the chimney on the abduction axis and the root's bend, flat to steep metacarpals
+        d = replace(design, thumb=replace(design.thumb, theta_2t=t2))
+        p = next(p for p in build_thumb(d, PartParams(), load_hardware()) if p.name == "thumb_link1_palmar")
+        assert area(transform(p.shape, p.print_transform))["area_mm2"] == 0.0, t2
     p = parts["thumb_link2_palmar"]
     flat = area(transform(p.shape, on_bed(p.shape, inv, BED_PALMAR)))
     assert flat["area_mm2"] > 300.0

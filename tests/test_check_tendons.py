@@ -176,8 +176,34 @@ def test_the_v1_thumb_cables_length_over_abduction_is_measured():
     assert abduction_span(d, [40.0, -7.0, 3.0], [0.0, 0.0, 6.0], 9)[3] == pytest.approx(0.0, abs=1e-9)
 
 
-def test_the_paper_sets_thumb_cable_changes_length_an_open_gap(paper_set):
+def test_the_paper_sets_thumb_cable_keeps_its_length_over_abduction(paper_set):
+    """The v1 thumb cable comes down the abduction axis into the chimney's mouth (parts.thumb.Root): its
+    free run from the palm's guide keeps its length over the abduction range (it was 8.3 mm with the entry on
+    the metacarpal's palmar face, 16 mm off the axis)."""
     from handcad.check.run import check_folder
     rep = check_folder(paper_set, motion=False)
     row = next(r for r in rep.results if r.name == "tendon_length_abduction")
-    assert not row.ok and row.gap and 7.0 < row.figure < 10.0, row
+    assert row.ok and not row.gap and row.figure < 1e-6, row
+
+
+def test_the_thumb_cables_last_run_is_checked_against_the_moving_thumb(paper_set):
+    """``cable_route_thumb_motion``: the thumb cable's run from its palm guide onto the chimney's mouth is clear
+    of the thumb's parts at every abduction, open and closed (paper set: 0 mm3). Broken input: a guide moved out
+    along the azimuth the metacarpal reaches at the end of its abduction range (-45 deg), a little above the
+    mouth: the metacarpal, abducted there, lies across the run (it passes the open-pose check)."""
+    from handcad.check.limits import Limits
+    from handcad.check.mating import cable_route_checks
+    from handcad.check.model import load_model
+    model = load_model(paper_set, json.loads((paper_set / "manifest.json").read_text()))
+    rows = [r for r in cable_route_checks(model, Limits()).results if r.name == "cable_route_thumb_motion"]
+    assert len(rows) == 1 and rows[0].ok and rows[0].figure == 0.0, rows
+    pl = model.parts["palm_lower"]
+    route = next(r for r in pl.meta["cable_routes"] if r["servo"] == "thumb_flexion")
+    e = np.asarray(route["points"][-1], float)
+    a = math.radians(-45.0)
+    bad = copy.deepcopy(route)
+    bad["points"] = [[30 * math.cos(a), 30 * math.sin(a), e[2] + 4.0], e.tolist()]
+    pl.meta["cable_routes"] = [bad]
+    rep = cable_route_checks(model, Limits())
+    row = next(r for r in rep.results if r.name == "cable_route_thumb_motion")
+    assert not row.ok and row.figure > 1.0 and "thumb_link1" in row.note, row

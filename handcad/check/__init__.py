@@ -42,7 +42,8 @@ mating
     minimum gap inside the intended range. ``static_overlap``: no two other
     parts intersect at the open pose. The palm's recorded cable routes: ``cable_route`` (no run cuts a
     part), ``cable_fleet_angle``, ``cable_entry_angle``, and for the thumb's flexion cable
-    ``tendon_length_abduction`` (the free run to its entry over the abduction range).
+    ``cable_route_thumb_motion`` (its last run clear of the thumb's parts over the abduction range, open and
+    closed) and ``tendon_length_abduction`` (the free run to its entry over the abduction range).
 motion
     every finger open -> closed in :attr:`~handcad.check.limits.Limits.sweep_steps` steps (rigid
     bodies of ``poses.body_transforms``, :mod:`handcad.design.poses`), the thumb over a grid of its

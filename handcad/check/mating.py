@@ -1,4 +1,5 @@
-"""Pairs of parts at the open pose (intended contacts, no other overlap) and the cables' routes through the palm."""
+"""Pairs of parts at the open pose (intended contacts, no other overlap) and the cables' routes through the palm
+(the thumb cable's last run also against the moving thumb)."""
 from __future__ import annotations
 
 import numpy as np
@@ -90,12 +91,44 @@ def cable_route_checks(model: Model, limits: Limits) -> Report:
                 rep.add("cable_entry_angle", (owner,), ea >= ENTRY_MIN_ANGLE_DEG, ea, ENTRY_MIN_ANGLE_DEG, "deg",
                         f"{label}: onto the metacarpal's entry face")
             if route["servo"] == "thumb_flexion" and model.design is not None and len(pts) >= 2:
+                worst_m, where, n_poses = thumb_run_motion(model, pts[-2], pts[-1], cable, limits)
+                tol = limits.tolerances.collision_mm3
+                rep.add("cable_route_thumb_motion", (owner,), worst_m <= tol, worst_m, tol, "mm3 cut",
+                        f"{label}: its last run (guide to the metacarpal's entry) against the thumb's parts at "
+                        f"{n_poses} poses (abductions over the range, open and closed)" + (f"; worst at {where}" if where else ""))
                 lo, hi, n, span = abduction_span(model.design, pts[-2], pts[-1], limits.abduction_samples)
                 lim = limits.tendon_length_max_mm
                 rep.add("tendon_length_abduction", (owner,), span <= lim, span, lim, "mm",
                         f"{label}: from its last palm guide to the metacarpal's entry, {n} abductions over the "
                         f"range, {lo:.2f}..{hi:.2f} mm")
     return rep
+
+
+def thumb_run_motion(model: Model, guide, entry, cable: float, limits: Limits) -> tuple[float, str, int]:
+    """The cable (a capsule of its radius) from the palm-fixed guide to the entry against the thumb's parts
+    moved to every abduction of :data:`~handcad.check.limits.ABDUCTION_SAMPLES` over the range, the thumb open
+    and closed: (worst cut mm3, where, poses)."""
+    from handcad.check.posed import Posed, thumb_pose
+    from handcad.design import poses
+    d = model.design
+    names = [n for n, g in model.parts.items() if g.mesh_world is not None and str(g.body).startswith("thumb")]
+    if not names:
+        return 0.0, "", 0
+    tool = capsule(np.asarray(guide, float), np.asarray(entry, float), cable / 2.0)
+    tb = aabb(tool)
+    posed = Posed(model, names)
+    op = poses.Pose.open(d)
+    worst, where, n = 0.0, "", 0
+    for a in np.linspace(*d.joint_ranges.thumb_abduction, max(limits.abduction_samples, 2)):
+        for f in d.joint_ranges.thumb_flexion:
+            at = posed.at(poses.body_transforms(d, thumb_pose(op, a, f)))
+            n += 1
+            for name, (m, box) in at.items():
+                if aabb_gap(tb, box) == 0.0:
+                    v = overlap_volume(tool, m)
+                    if v > worst:
+                        worst, where = v, f"{name}, abduction {a:g} deg, flexion {f:g} deg"
+    return worst, where, n
 
 
 def abduction_span(design, guide, entry, samples: int) -> tuple[float, float, int, float]:

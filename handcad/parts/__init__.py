@@ -32,9 +32,8 @@ def build_parts(design, params=None, hardware=None) -> list[Part]:
     geoms = finger.finger_geometries(design, params, hw)
     for f, g in geoms.items():
         parts += finger.build_finger(design, f, g, params, hw)
-    palm_parts = palm.build_palm(design, geoms, params, hw)     # it routes the thumb cable: the entry's offset
-    lower = next(p for p in palm_parts if p.name == "palm_lower").meta
-    parts += thumb.build_thumb(design, params, hw, entry_x=lower["thumb_entry_x_mm"], entry_side=lower["thumb_entry_side"])
+    palm_parts = palm.build_palm(design, geoms, params, hw)
+    parts += thumb.build_thumb(design, params, hw)
     parts += palm_parts
     names = [p.name for p in parts]
     assert len(names) == len(set(names)), "part names must be unique"

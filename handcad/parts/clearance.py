@@ -113,14 +113,15 @@ def _signed_area(P) -> float:
 
 # --- the thumb ---------------------------------------------------------------------------
 
-def thumb_pieces(design, g, grid: int = GRID) -> list[np.ndarray]:
+def thumb_pieces(design, g, grid: int = GRID, root=None) -> list[np.ndarray]:
     """Convex (rho, h) point sets covering the metacarpal and link 2 over the flexion range.
 
     rho: horizontal distance along the thumb plane's azimuth (< 0 past the
-    abduction axis), h: world height. Link 2 is swept as hulls of neighbouring samples.
+    abduction axis), h: world height. Link 2 is swept as hulls of neighbouring samples; the metacarpal's
+    chimney (:class:`handcad.parts.thumb.Root`) is a piece of its own where ``root`` is given.
     """
     from handcad.parts import thumb as th
-    meta, link2 = th.side_pieces(design, g)
+    meta, link2 = th.side_pieces(design, g, root)
     t2 = math.radians(design.thumb.theta_2t)
     # metacarpal frame: Z = cos t2 u + sin t2 z, Y = (sin t2) u - (cos t2) z (dorsal faces out and down)
     to_rh = lambda P: np.c_[P[:, 1] * math.cos(t2) + P[:, 0] * math.sin(t2),
@@ -135,7 +136,7 @@ def thumb_pieces(design, g, grid: int = GRID) -> list[np.ndarray]:
     return out
 
 
-def thumb_bands(design, g, params, grid: int = GRID, h_max: float | None = None) -> list[tuple[list, float, float]]:
+def thumb_bands(design, g, params, grid: int = GRID, h_max: float | None = None, root=None) -> list[tuple[list, float, float]]:
     """[(polygons (r, h), start azimuth deg, span deg)]: the thumb's clearance region, grown by the part clearance.
 
     The convex (rho, h) pieces of :func:`thumb_pieces` are split at rho = 0:
@@ -156,7 +157,7 @@ def thumb_bands(design, g, params, grid: int = GRID, h_max: float | None = None)
     quad = manifold3d.CrossSection.square((4000.0, 4000.0)).translate((0.0, -c))   # r >= 0, h >= -clearance
     right = manifold3d.CrossSection.square((4000.0, 8000.0)).translate((0.0, -4000.0))
     sides = {0.0: [], 180.0: []}
-    for P in thumb_pieces(design, g, grid):
+    for P in thumb_pieces(design, g, grid, root):
         piece = manifold3d.CrossSection.hull_points(P)
         for turn, part in ((0.0, piece ^ right), (180.0, piece.mirror((1.0, 0.0)) ^ right)):
             if not part.is_empty():
@@ -185,6 +186,37 @@ def thumb_bands(design, g, params, grid: int = GRID, h_max: float | None = None)
             polys = [np.asarray(P, float) for P in band.to_polygons()]
             out.append(([P for P in polys if _signed_area(P) > 0], 0.5 * (lo + hi) + turn - span / 2, span))
     return out
+
+
+RUN_STEP_MM = 0.5         # spacing of the points of a cable run tested against the moving thumb
+ABDUCTION_STEP_DEG = 2.0  # ... and of the abductions it is tested at
+
+
+def thumb_run_clear(design, g, root, a, b, r: float, grid: int = GRID) -> bool:
+    """True: the straight cable run a -> b (world, b the chimney's mouth on the abduction axis, a palm-fixed
+    point) keeps ``r`` from the thumb at every abduction of its range (ABDUCTION_STEP_DEG apart) and every
+    flexion (the flexion-swept convex (rho, h) pieces of :func:`thumb_pieces`, the chimney included, within
+    width / 2 + r across the thumb's plane). The run's points lower than r above the chimney's top are the
+    mouth's (the cable sits in it) and are not tested."""
+    import shapely
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    n = max(2, int(math.ceil(np.linalg.norm(b - a) / RUN_STEP_MM)) + 1)
+    pts = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+    pts = pts[pts[:, 2] >= root.t_top + r]
+    if not len(pts):
+        return True
+    polys = [shapely.Polygon(P).convex_hull.buffer(r, quad_segs=4) for P in thumb_pieces(design, g, grid, root)]
+    union = shapely.union_all(polys)
+    shapely.prepare(union)
+    lo, hi = design.joint_ranges.thumb_abduction
+    W = g.width / 2 + r
+    for az in np.radians(np.linspace(lo, hi, max(2, int(math.ceil((hi - lo) / ABDUCTION_STEP_DEG)) + 1))):
+        u = np.array([math.cos(az), math.sin(az), 0.0])
+        X = np.array([u[1], -u[0], 0.0])
+        near = np.abs(pts @ X) <= W
+        if near.any() and shapely.contains_xy(union, pts[near] @ u, pts[near, 2]).any():
+            return False
+    return True
 
 
 def thumb_tools(bands) -> list:

@@ -160,7 +160,7 @@ def _check_lengths(links, ranges, finger: str, params) -> None:
 
 def shell_halves(g: LinkGeom, a: float, b: float, wedge_a: int | None, wedge_b: int | None,
                  channel_end: float | None, anchor_z: float | None, screw_z: float, base_link: bool = False,
-                 channel_up=None):
+                 channel_up=None, channel_start: float | None = None):
     """(palmar, dorsal) halves of a straight link between joint centres a < b.
 
     ``wedge_a`` / ``wedge_b``: joint index of a flexure at that end (None: the end
@@ -168,6 +168,7 @@ def shell_halves(g: LinkGeom, a: float, b: float, wedge_a: int | None, wedge_b: 
     (None: through); ``anchor_z``: a knot hole from the palmar face to the channel.
     ``base_link``: link 1, whose channel slopes from ``channel_y_base`` at a to ``channel_y`` at b.
     ``channel_up``: the print-up direction of a half printed on its side (the thumb's): the channel a teardrop.
+    ``channel_start``: where the channel starts (None: through the end at a; the thumb's starts at its root's bend).
     """
     h = g.half
     za = a + g.gap / 2 if wedge_a is not None else a
@@ -182,7 +183,8 @@ def shell_halves(g: LinkGeom, a: float, b: float, wedge_a: int | None, wedge_b: 
     z_end = channel_end if channel_end is not None else zb + over
     y_a = g.channel_y_base if base_link else g.channel_y
     slope = (g.channel_y - y_a) / (zb - za)
-    c0, c1 = (0, y_a - slope * over, za - over), (0, y_a + slope * (z_end - za), z_end)
+    z0 = za - over if channel_start is None else channel_start
+    c0, c1 = (0, y_a + slope * (z0 - za), z0), (0, y_a + slope * (z_end - za), z_end)
     if channel_up is None:
         channel = cylinder(g.channel_diameter / 2, c0, c1)
     else:

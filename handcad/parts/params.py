@@ -90,6 +90,11 @@ class PartParams:
     thumb_band_wall: float = 1.5          # a thumb band whose outer radius ends in the palm's back wall (or just past
                                           # its outer face, crossing it at a feather angle): the wall moves out to end
                                           # this far beyond the band radius (>= pocket_skin + pocket_skin_margin)
+    thumb_chimney_height: float = 5.0     # the chimney's top (the thumb cable's mouth, on the abduction axis) at least this
+                                          # far above the metacarpal's palmar face (parts/thumb.py thumb_root)
+    thumb_chimney_wall: float = 1.0       # wall round the chimney's mouth, across the axis
+    cable_bend_d: float = 3.0             # a cable bend inside a printed part (the chimney's mouth, the root's bend into
+                                          # the channel) has a radius of at least this many cable diameters
     thumb_trim_wall: float = 1.0          # the hub-plane trim meets the metacarpal's faces at theta_2t: each feather
                                           # edge is cut back square where thinner than this (>= the 0.8 mm printable wall)
 

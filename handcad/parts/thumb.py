@@ -7,11 +7,14 @@ horizontal), Y dorsal (away from the flexion side). The flexion joint is at
 z = l_1t; link 2 runs l_2t along Z, bends by theta_4t towards -Y, then l_3t to
 the tip. The metacarpal halves are trimmed by the world plane z = 0, where
 they sit on the hub; the hub (z in [-hub, 0]) is screwed to the abduction horn.
+The cable comes in down the abduction axis (world z) into a chimney on the
+metacarpal's palmar face and bends into the channel (:func:`thumb_root`):
+abduction turns the thumb about the cable's own line and does not change its length.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -27,34 +30,84 @@ from handcad.parts.pet import pet_outline, pet_shape
 TRIM_SIZE = 1000.0   # half-space tools, mm (larger than any hand)
 # the thumb's links print on their side face x = -width/2 (local x up): each half's profile (link 2 bent, the
 # metacarpal trimmed by the hub plane, which contains the x direction) is a prism along x, so it stands as a
-# flat extrusion with nothing overhanging; the bores across it are teardrops (side_print_tools, entry_tools)
+# flat extrusion with nothing overhanging; the bores across it are teardrops (side_print_tools, mouth_tool)
 # and the pocket-wide feather cuts at the root step out at POCKET_CHAMFER_DEG (feather_cuts).
 BED_SIDE = np.array([[0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 PRINT_UP_SIDE = tuple(float(v) for v in BED_SIDE[2, :3])    # the local direction BED_SIDE turns to print-up (+x)
-ENTRY_STEEP_DEG = 30.0      # a cable entry bore steeper than this (from the horizontal, printed) is round
-ENTRY_TIP_DEG = 25.0        # ... and ends in a cone of this half-angle
 POCKET_CHAMFER_DEG = 35.0   # the strip pocket's up wall from the vertical, printed on the side (PrusaSlicer put 0.2 g of
                             # support under 45 deg and 0.07 g under 40 deg, none under 35)
 
 
-def entry_local(design, g, entry_x: float = 0.0, side: int = 0) -> np.ndarray:
-    """The cable's entry into the metacarpal (metacarpal frame, homogeneous), a quarter of l_1t up the link:
-    side 0 on the palmar face, ``entry_x`` across it; side +-1 on the side face at x = +-width/2, level with
-    the channel (a cable arriving from beside a flat metacarpal). The hole runs from there to the channel."""
-    z = 0.25 * design.thumb.l_1t
-    if side:
-        return np.array([side * g.width / 2, g.channel_y, z, 1.0])
-    return np.array([entry_x, -g.half, z, 1.0])
+MOUTH_FLARE_DEG = 80.0      # the chimney's mouth opens by this much: a cable arriving at least ENTRY_MIN_ANGLE_DEG (15 deg)
+                            # above its top face turns at most 75 deg over it
+MOUTH_STEPS = 8             # sections of the mouth's radiused wall
 
 
-def entry_normal(g, side: int = 0) -> np.ndarray:
-    """Outward normal (metacarpal frame) of the face the entry is on."""
-    return np.array([float(side), 0.0, 0.0]) if side else np.array([0.0, -1.0, 0.0])
+@dataclass(frozen=True)
+class Root:
+    """The thumb cable's way in along the abduction axis (metacarpal frame at the open abduction; the world
+    z axis is ``axis_point``): into the mouth on the chimney's top at world height ``t_top``, down the axis
+    and round ``arc`` (radius params.cable_bend_d cable diameters) into the channel. Abducting turns the
+    thumb about the cable's own line, so its length does not change; the chimney is a fin across the
+    metacarpal's palmar face around the axis (full width: the link prints on its side)."""
+    s: float                # sin, cos theta_2t
+    c: float
+    t_face: float           # where the axis leaves the palmar face
+    t_top: float            # the chimney's top: the mouth (the route's entry point)
+    r_bore: float
+    r_out: float            # the fin's half thickness across the axis
+    mouth_r: float          # the mouth's wall radius
+    arc: object             # handcad.parts.digits.thumbplan.Arc: axis -> channel
+
+    def axis_point(self, t) -> np.ndarray:
+        return np.array([0.0, -self.c * t, self.s * t])
+
+    @property
+    def down(self) -> np.ndarray:
+        """-world z in the metacarpal frame: the cable's way in."""
+        return np.array([0.0, self.c, -self.s])
+
+    def mouth_depth(self) -> float:
+        return self.mouth_r * math.sin(math.radians(MOUTH_FLARE_DEG))
+
+    def path(self, n_arc: int = 12) -> list:
+        """The cable's line (metacarpal frame) from the mouth to the arc's end, where the channel takes over."""
+        from handcad.parts.digits.thumbplan import arc_points
+        return [self.axis_point(self.t_top)] + arc_points(self.arc, n_arc)
+
+    def fin_yz(self) -> list:
+        """The chimney's side profile (y, z): the axis from 2 mm inside the palmar face to the top, +-r_out across it."""
+        u = np.array([0.0, self.s, self.c])
+        q = [self.axis_point(t) + k * self.r_out * u for t, k in ((self.t_face - 2.0, -1), (self.t_top, -1),
+                                                                  (self.t_top, 1), (self.t_face - 2.0, 1))]
+        return [(float(p[1]), float(p[2])) for p in q]
 
 
-def entry_x_max(g, params) -> float:
-    """Largest |entry_x|: the entry hole keeps params.screw_edge_wall to the metacarpal's side."""
-    return max(0.0, g.width / 2 - params.anchor_diameter / 2 - params.screw_edge_wall)
+def thumb_root(design, g, params, cable_d: float) -> Root:
+    """The cable's way in through the abduction axis (see :class:`Root`). The chimney rises
+    params.thumb_chimney_height above the palmar face, or more where the root's bend needs it (steep metacarpals:
+    the bend turns 90 deg + theta_2t)."""
+    from handcad.parts.digits.thumbplan import arc_points, fillet_arc
+    t2 = math.radians(design.thumb.theta_2t)
+    s, c = math.sin(t2), math.cos(t2)
+    R = params.cable_bend_d * cable_d
+    y = g.channel_y
+    arc = fillet_arc(np.array([0.0, y, -y * s / c]), np.array([0.0, c, -s]), np.array([0.0, 0.0, 1.0]), R)
+    r_b = g.channel_diameter / 2
+    mouth_top = r_b + R * (1.0 - math.cos(math.radians(MOUTH_FLARE_DEG)))
+    t_face = g.half / c
+    start_t = -float(arc.start[1]) / c
+    depth = R * math.sin(math.radians(MOUTH_FLARE_DEG))
+    t_top = max(t_face + params.thumb_chimney_height, start_t + depth + 0.5)
+    root = Root(s, c, t_face, t_top, r_b, mouth_top + params.thumb_chimney_wall, R, arc)
+    y_max = max(float(p[1]) for p in arc_points(arc)) + r_b
+    if y_max > -(g.strip_thickness / 2 + params.cable_wall):
+        raise InputError("params.cable_bend_d", params.cable_bend_d, f"the thumb root's bend (radius {R:.2f} mm) "
+                         f"reaches y = {y_max:.2f} mm, into the strip's pocket")
+    if float(root.axis_point(t_top)[2]) + root.r_out * c >= 0.5 * design.thumb.l_1t:
+        raise InputError("thumb.theta_2t", design.thumb.theta_2t, f"the chimney on the abduction axis (top "
+                         f"{t_top:.1f} mm above the hub) reaches past the flexure strip's start on the metacarpal")
+    return root
 
 
 def thumb_geom(design, params, hw):
@@ -89,10 +142,12 @@ def _bent_halves(g, j, lb, l3, bend_deg):
     return prism_x(palmar, -w2, w2), prism_x(dorsal, -w2, w2), miter_z, tip
 
 
-def side_pieces(design, g):
-    """Convex (y, z) side outlines in the metacarpal frame: [metacarpal], [link 2 before, after the bend].
+def side_pieces(design, g, way_in: Root | None = None):
+    """Convex (y, z) side outlines in the metacarpal frame: [metacarpal (, its chimney)], [link 2 before, after
+    the bend].
 
-    The metacarpal is given from its root below the hub plane (the part is trimmed at world z = 0).
+    The metacarpal is given from its root below the hub plane (the part is trimmed at world z = 0); the
+    chimney (:class:`Root`) where ``way_in`` is given.
     """
     th = design.thumb
     h = g.half
@@ -104,7 +159,7 @@ def side_pieces(design, g):
     P, D = np.array(palmar), np.array(dorsal)
     before = np.vstack([P[[0, 1, 4, 5]], D[[0, 1, 2, 5]]])
     after = np.vstack([P[[1, 2, 3, 4]], D[[2, 3, 4, 5]]])
-    return [meta], [before, after]
+    return [meta] + ([np.array(way_in.fin_yz())] if way_in is not None else []), [before, after]
 
 
 def feather_cuts(g, theta_2t_deg, wall):
@@ -148,9 +203,9 @@ def hub_radius(design, params, hw) -> float:
     return min(math.hypot(g.width / 2, reach) + params.thumb_clearance, params.thumb_hub_radius_max)
 
 
-def build_thumb(design, params, hw, entry_x: float = 0.0, entry_side: int = 0) -> list[Part]:
-    """The thumb's parts; ``entry_x``, ``entry_side``: where the cable enters the metacarpal (see
-    entry_local), chosen by the palm's cable routing."""
+def build_thumb(design, params, hw) -> list[Part]:
+    """The thumb's parts: the hub on the abduction horn, the metacarpal with its chimney on the abduction axis
+    (the cable's entry, :func:`thumb_root`), link 2, the strip and the PET."""
     th = design.thumb
     g = thumb_geom(design, params, hw)
     j, lb = th.l_1t, th.l_1t + th.l_2t
@@ -164,15 +219,24 @@ def build_thumb(design, params, hw, entry_x: float = 0.0, entry_side: int = 0) -
     inv = np.linalg.inv(M)
     keep_up = box(-TRIM_SIZE, TRIM_SIZE, -TRIM_SIZE, TRIM_SIZE, 0.0, TRIM_SIZE)
     z_strip0, z_strip1 = 0.5 * j, lb - params.tip_wall        # the flexure strip's ends
-    meta_pal, meta_dor = _metacarpal_halves(design, g, params, entry_x, entry_side)
+    root = thumb_root(design, g, params, hw.cable_diameter_mm)
+    meta_pal, meta_dor = _metacarpal_halves(design, g, params, root)
     parts_local = {"thumb_link1_palmar": meta_pal, "thumb_link1_dorsal": meta_dor}
     parts_local["thumb_link2_palmar"], parts_local["thumb_link2_dorsal"] = _link2_halves(g, params, j, lb, th)
     meta = {"thickness_mm": g.thickness, "width_mm": g.width, "l_1t_mm": th.l_1t, "l_2t_mm": th.l_2t,
             "l_3t_mm": th.l_3t, "theta_2t_deg": th.theta_2t, "theta_4t_deg": th.theta_4t,
             "joint_gap_mm": g.gap, "channel_diameter_mm": g.channel_diameter,
             "cable_moment_arm_mm": -g.channel_y, "wedge_half_angle_deg": list(g.wedge_deg),
-            "open_abduction_deg": open_abduction(design), "cable_entry_x_mm": entry_x,
-            "cable_entry_side": entry_side}
+            "open_abduction_deg": open_abduction(design)}
+    path = [(M @ np.append(p, 1.0))[:3] for p in root.path()] + [(M @ np.array([0.0, g.channel_y, j - g.gap / 2, 1.0]))[:3]]
+    entry = {"cable_entry_mm": [round(float(v), 6) for v in path[0]], "chimney_top_mm": root.t_top,
+             "chimney_radius_mm": root.r_out, "mouth_radius_mm": root.mouth_r, "root_bend_radius_mm": root.mouth_r,
+             "root_bend_deg": float(root.arc.angle_deg), "cable_diameter_mm": hw.cable_diameter_mm}
+    # the cable's line from the mouth down the axis, round the root's bend and up the channel to the joint: the
+    # cable_channel check sweeps a cable along it through the palmar half
+    channels = [{"name": "thumb cable: mouth, abduction axis, root bend, channel",
+                 "points": [[round(float(v), 6) for v in p] for p in path],
+                 "diameter_mm": hw.cable_diameter_mm, "clearance_mm": 0.3, "channel_mm": g.channel_diameter}]
     # link 2 is bent: it is convex on each side of the bend's bisector plane (for swept-volume tests)
     b = math.radians(th.theta_4t)
     n_loc = np.array([0.0, -math.sin(b), 1.0 + math.cos(b)])
@@ -186,6 +250,8 @@ def build_thumb(design, params, hw, entry_x: float = 0.0, entry_side: int = 0) -
         bed = BED_SIDE
         extra = {"convex_split": split} if body == "thumb_link2" else {}
         fast = {hw.finger_screw.key: 2} if name.endswith("palmar") else {}   # the palmar half is tapped
+        if name == "thumb_link1_palmar":
+            extra = dict(entry, channels=channels)
         parts.append(Part(name, "thumb", "pla", 1, w, body, on_bed(w, inv, bed),
                           dict(meta, screw=hw.finger_screw.key, fasteners=fast, **extra)))
     # hub on the horn: covers the metacarpal root footprint (up to params.thumb_hub_radius_max)
@@ -212,48 +278,47 @@ def build_thumb(design, params, hw, entry_x: float = 0.0, entry_side: int = 0) -
     return parts
 
 
-def _metacarpal_halves(design, g, params, entry_x: float, entry_side: int):
+def _metacarpal_halves(design, g, params, root: Root):
     """(palmar, dorsal) halves of the metacarpal (link 1, metacarpal frame): from below the hub plane to the
-    flexion joint, the cable's entry hole in the palmar half, the hub-plane trim's feather edges cut back."""
+    flexion joint; the palmar half carries the chimney and the cable's way in (:class:`Root`): the radiused
+    mouth, the bore down the abduction axis, the root's bend and the channel from there; the hub-plane trim's
+    feather edges cut back."""
+    from handcad.parts.digits.shapes import arc_sweep
     th = design.thumb
     j = th.l_1t
-    h, over = g.half, 1.0
-    root = -h / math.tan(math.radians(th.theta_2t)) - h
+    over = 1.0
+    root_z = -g.half / math.tan(math.radians(th.theta_2t)) - g.half
     z_strip0 = 0.5 * j
     screw_z = 0.5 * (z_strip0 + j - g.gap / 2 - g.wedge(0))
-    meta_pal, meta_dor = shell_halves(g, root, j, None, 0, None, None, screw_z, channel_up=PRINT_UP_SIDE)
-    e = entry_local(design, g, entry_x, entry_side)[:3]
-    if abs(entry_x) > entry_x_max(g, params) + 1e-9:
-        raise InputError("thumb entry_x", entry_x, f"must be within +-{entry_x_max(g, params):.2f} mm")
-    ch = np.array([0.0, g.channel_y, e[2]])
-    d_entry = g.channel_diameter if entry_side else g.anchor_diameter
-    # the entry hole, from outside the face to the channel: started far enough out that its end disc clears the
-    # face even where the hole meets it at a slant (a disc ending inside would leave a flat ceiling)
-    u = (ch - e) / np.linalg.norm(ch - e)
-    e_out = e - (over + d_entry / max(abs(float(u @ entry_normal(g, entry_side))), 0.2)) * u
+    a = root.arc
+    meta_pal, meta_dor = shell_halves(g, root_z, j, None, 0, None, None, screw_z, channel_up=PRINT_UP_SIDE,
+                                      channel_start=float(a.end[2]))
     fc_pal, fc_dor, z_feather = feather_cuts(g, th.theta_2t, params.thumb_trim_wall)
     if z_feather >= z_strip0:
         raise InputError("thumb.theta_2t", th.theta_2t, f"metacarpal too flat: its feather edges on the hub plane "
                          f"are cut back to z = {z_feather:.1f} mm, past the flexure strip's start at {z_strip0:.1f} mm")
-    # a side entry runs level with the channel between the strip pocket and the palmar face: the channel's bore
-    side_p, side_d = side_print_tools(g, root - over, j, screw_z)
-    return (cut(meta_pal, *entry_tools(d_entry / 2, e_out, ch), *fc_pal, *side_p),
+    w2 = g.width / 2
+    fin = prism_x(root.fin_yz(), -w2, w2).intersect(
+        box(-w2 - over, w2 + over, -TRIM_SIZE, -(g.strip_thickness / 2 + params.cable_wall), -TRIM_SIZE, TRIM_SIZE))
+    up = np.asarray(PRINT_UP_SIDE, float)
+    tools = [mouth_tool(root, up),
+             teardrop(root.r_bore, root.axis_point(root.t_top - root.mouth_depth() + 0.3), a.start, up),
+             arc_sweep(root.r_bore, a.centre, a.axis, a.start, a.angle_deg, up),
+             teardrop(g.channel_diameter / 2, a.end, (0.0, g.channel_y, j + over), up)]
+    side_p, side_d = side_print_tools(g, root_z - over, j, screw_z)
+    return (cut(meta_pal.fuse(fin).clean(), *tools, *fc_pal, *side_p),
             cut(meta_dor, *fc_dor, *side_d))
 
 
-def entry_tools(r, a, b):
-    """The cable's entry bore from a (outside the face) to b (the channel), for a link printed on its side
-    (+x up): a bore steeper than :data:`ENTRY_STEEP_DEG` is round and, rising, ends in a cone of
-    :data:`ENTRY_TIP_DEG` half-angle (a flat end there would be a ceiling); a flatter one is a teardrop."""
-    import cadquery as cq
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    ax = (b - a) / np.linalg.norm(b - a)
-    if abs(ax[0]) < math.sin(math.radians(ENTRY_STEEP_DEG)):
-        return [teardrop(r, a, b, PRINT_UP_SIDE)]
-    if ax[0] <= 0:
-        return [cylinder(r, a, b)]
-    tip = r / math.tan(math.radians(ENTRY_TIP_DEG))
-    return [cylinder(r, a, b).fuse(cq.Solid.makeCone(r, 0.0, tip, cq.Vector(*b), cq.Vector(*ax))).clean()]
+def mouth_tool(root: Root, up):
+    """The chimney's mouth: its wall an arc of ``root.mouth_r`` tangent to the axis bore, opening by
+    :data:`MOUTH_FLARE_DEG` at the top face; teardrop sections pointing up (the axis lies level in print)."""
+    from handcad.parts.digits.shapes import teardrop_loft
+    R, r0, phi = root.mouth_r, root.r_bore, math.radians(MOUTH_FLARE_DEG)
+    rise = R * math.sin(phi)
+    secs = [(rise - R * math.sin(t), r0 + R * (1 - math.cos(t))) for t in np.linspace(0.0, phi, MOUTH_STEPS)]
+    secs = [(rise + 0.3, r0)] + secs + [(-1.0, secs[-1][1])]
+    return teardrop_loft(secs[::-1], root.axis_point(root.t_top), root.down, up)
 
 
 def side_print_tools(g, z0, z1, screw_z):

@@ -58,6 +58,8 @@ class Digit:
     pad_material: str
     route: np.ndarray            # palm route, world mm, from the servo end to the digit's entry
     sources: dict = field(default_factory=dict)
+    way_in_wrap_rad: float = 0.0     # turns from the route's last run into the digit's channel (the thumb's mouth
+                                     # and root bend, from the metacarpal's recorded cable line)
 
 
 @dataclass
@@ -214,7 +216,17 @@ def _digit(design, parts, digit, assembly, E) -> Digit:
     servo = SERVO_OF[digit]
     route = _route(parts, servo)
     src["route"] = "palm cable_routes" if len(route) else "none recorded"
-    return Digit(digit, servo, frame, joints, links, bend, thick, mu, mat, route, src)
+    way_in = 0.0
+    line = next((c["points"] for m in meta["shell"] for c in (m.get("channels") or []) if c.get("points")), None)
+    if digit == "thumb" and line is not None and len(route) >= 2:
+        way_in = route_wrap_rad(np.vstack([route[-2:], np.asarray(line, float)[1:]]))
+        src["way_in"] = "the metacarpal's cable line (channels)"
+    return Digit(digit, servo, frame, joints, links, bend, thick, mu, mat, route, src, way_in)
+
+
+def digit_wrap_rad(d: Digit) -> float:
+    """The capstan wrap from the servo to the digit's first joint: the palm route's turns and its way in."""
+    return route_wrap_rad(d.route) + d.way_in_wrap_rad
 
 
 def hand_figures(design, parts, calibration: dict | None, assembly: dict | None = None,
@@ -254,5 +266,5 @@ def tension_n(hand: Hand, servo: str) -> float:
     return hand.servos[servo].stall_torque_nmm / hand.pulley_radius_mm[servo]
 
 
-__all__ = ["Hand", "Digit", "Joint", "ServoFigures", "hand_figures", "tension_n", "route_wrap_rad", "DIGITS",
+__all__ = ["Hand", "Digit", "Joint", "ServoFigures", "hand_figures", "tension_n", "route_wrap_rad", "digit_wrap_rad", "DIGITS",
            "SERVO_OF", "CABLE_SERVOS"]

@@ -31,7 +31,7 @@ import numpy as np
 from handcad.check.limits import BASE_FIRST_FRACTION, DISTAL_LATER_FRACTION
 from handcad.core import templates
 from handcad.design import kinematics as K
-from handcad.physics.figures import Digit, Hand, route_wrap_rad, tension_n
+from handcad.physics.figures import Digit, Hand, digit_wrap_rad, tension_n
 
 G = 9.80665
 GRASP_KIND = {"large_diameter": "power", "small_diameter": "power", "medium_wrap": "power",
@@ -46,9 +46,9 @@ def stall_tension(hand: Hand, digit: str, shared: bool = True) -> float:
 
 
 def capstan(hand: Hand, d: Digit, q_rad) -> np.ndarray:
-    """Tension factor at each joint: exp(-mu (palm route wrap + joints crossed before it))."""
+    """Tension factor at each joint: exp(-mu (palm route wrap and way in + joints crossed before it))."""
     q = np.asarray(q_rad, float)
-    w0 = route_wrap_rad(d.route)
+    w0 = digit_wrap_rad(d)
     before = np.concatenate([[0.0], np.cumsum(q)[:-1]])
     return np.exp(-hand.cable_mu * (w0 + before))
 

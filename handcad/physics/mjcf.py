@@ -25,7 +25,7 @@ import numpy as np
 
 from handcad.core import templates
 from handcad.physics import meshes as MS
-from handcad.physics.figures import Hand, route_wrap_rad, tension_n
+from handcad.physics.figures import Hand, digit_wrap_rad, route_wrap_rad, tension_n
 from handcad.physics.tendons import split_equaliser, tendons_of
 
 MM = 1e-3
@@ -176,6 +176,10 @@ class _Builder:
             xml.append("</spatial>")
             out.append("\n".join(xml))
             palm = [p["p"] for p in t["points"] if (p.get("body") or "palm") == "palm"]
+            wrap = route_wrap_rad(palm) if len(palm) > 2 else 0.0
+            d = self.hand.digits.get(t["id"])
+            if d is not None and d.way_in_wrap_rad:     # the v1 thumb: its guide's turn, the mouth and the root bend
+                wrap = digit_wrap_rad(d)
             acts[t["id"]] = {"servo": t["servo"], "gear": 0.5 if branches else 1.0, "mu": float(t.get("mu", 0.15)),
-                             "palm_wrap_rad": route_wrap_rad(palm) if len(palm) > 2 else 0.0}
+                             "palm_wrap_rad": wrap}
         return out, acts

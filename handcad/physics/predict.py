@@ -9,7 +9,7 @@ import numpy as np
 
 from handcad.core import templates
 from handcad.physics import force as F
-from handcad.physics.figures import DIGITS, Hand, route_wrap_rad, tension_n
+from handcad.physics.figures import DIGITS, Hand, digit_wrap_rad, tension_n
 
 FINGERS4 = ("index", "middle", "ring", "pinky")
 
@@ -100,7 +100,7 @@ def predict(hand: Hand) -> dict:
             "servo": d.servo, "stall_tension_n": F.stall_tension(hand, dg),
             "joints": [{"name": j.name, "moment_arm_mm": j.moment_arm_mm, "stiffness_nmm_per_rad": j.stiffness_nmm,
                         "free_length_mm": j.free_length_mm, "range_deg": list(j.range_deg)} for j in d.joints],
-            "route_wrap_deg": math.degrees(route_wrap_rad(d.route)), "pad": {"material": d.pad_material, "mu": d.pad_mu},
+            "route_wrap_deg": math.degrees(digit_wrap_rad(d)), "pad": {"material": d.pad_material, "mu": d.pad_mu},
             "flexion_order": F.flexion_order(hand, d), "curve": _curve(hand, dg, paths[dg]), "sources": d.sources}
     servos = {k: {"model": v.name, "voltage_v": v.voltage_v, "stall_torque_nmm": v.stall_torque_nmm,
                   "speed_deg_s": v.speed_deg_s, "datasheet": v.source} for k, v in hand.servos.items()}

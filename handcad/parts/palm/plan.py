@@ -22,7 +22,7 @@ from handcad.parts import pulley as pl
 from handcad.parts.geometry import bounds_of, box, cut, prism_x, transform
 from handcad.parts.palm.layout import Placement, cable_lines, excursions, layout_palm
 from handcad.parts.palm.walls import band_radii
-from handcad.parts.thumb import entry_local, hub_radius, thumb_geom
+from handcad.parts.thumb import hub_radius, thumb_geom, thumb_root
 
 BIG = 1000.0
 
@@ -63,7 +63,8 @@ class PalmPlan:
     r_tube: float               # guide tubes: outer radius
     grow: float                 # a cable run keeps this far from the boxes it must pass
     M: np.ndarray               # the metacarpal frame at the open abduction
-    entry0: np.ndarray          # the thumb cable's palmar entry point
+    entry0: np.ndarray          # the thumb cable's entry: the chimney's mouth on the abduction axis
+    root: object                # handcad.parts.thumb.Root: the chimney and the cable's way in
     targets: dict               # cable servo -> where its cable is headed (a lid channel or the thumb entry)
     bay_b: np.ndarray | None = None
     bay_holes: dict | None = None
@@ -102,7 +103,8 @@ def plan_palm(design, geoms, params, hw) -> PalmPlan:
     sweeps = {f: finger_sweep(design, f, geoms[f], params, z_clip) for f in FINGERS}
     sweep_m = [cl.prism_manifold(*s) for s in sweeps.values()]
     sweep_tools = [t for s in sweeps.values() for t in cl.prism_tool(*s)]
-    bands = cl.thumb_bands(design, tg, params, h_max=z_clip)   # the thumb over abduction x flexion
+    root = thumb_root(design, tg, params, hw.cable_diameter_mm)
+    bands = cl.thumb_bands(design, tg, params, h_max=z_clip, root=root)   # the thumb over abduction x flexion
     sweep_m.append(cl.thumb_manifold(bands))
     place = layout_palm(lines, radii, hw, params, z_split, [abd_b, notch_b], sweep_m)
     foot = _footprint(col_b, place, bands, params)
@@ -110,7 +112,7 @@ def plan_palm(design, geoms, params, hw) -> PalmPlan:
     # cable routes (handcad.parts.routing): each cable leaves its pulley in the groove plane and bends only
     # at a floor hole, a guide tube's mouth, a lid channel or the thumb's entry hole
     M = metacarpal_frame(design, open_abduction(design))
-    entry0 = (M @ entry_local(design, tg))[:3]
+    entry0 = np.array([0.0, 0.0, root.t_top])
     r_cab = hw.cable_diameter_mm / 2
     targets = {n: np.array([*lines[f], z_split]) for n, f in (("index", "index"), ("middle", "middle"), ("ring_pinky", "ring"))}
     targets["thumb_flexion"] = entry0
@@ -121,7 +123,7 @@ def plan_palm(design, geoms, params, hw) -> PalmPlan:
                     columns=columns, sweep_m=sweep_m, sweep_tools=sweep_tools, bands=bands, place=place,
                     layout="palm" if place is not None else "wrist_bay", foot=foot, y_back=foot[1, 1] - w,
                     z_bot=z_bot, z_floor=z_bot + params.palm_floor, r_cab=r_cab, r_hole=tg.channel_diameter,
-                    r_tube=tg.channel_diameter + params.guide_tube_wall, grow=r_cab + c, M=M, entry0=entry0,
+                    r_tube=tg.channel_diameter + params.guide_tube_wall, grow=r_cab + c, M=M, entry0=entry0, root=root,
                     targets=targets)
 
 

@@ -1,10 +1,12 @@
 """The cables' routes through the palm (the rules are :mod:`handcad.parts.routing`).
 
 "palm" layout: each finger cable rises from its pulley straight up into its finger column; the thumb
-cable runs straight from its pulley to the metacarpal, its entry moved across the link towards the
-groove plane. "wrist_bay" layout: every cable rises from its pulley through a floor hole in its groove
-plane (placed by :func:`handcad.parts.palm.layout.plan_bay` with :func:`bay_router`), on through a
-guide tube where the straight run to its target would meet the abduction housing, the hub or a servo.
+cable runs straight from its pulley down to the mouth of the metacarpal's chimney on the abduction axis
+(handcad.parts.thumb.Root). "wrist_bay" layout: every cable rises from its pulley through a floor hole in
+its groove plane (placed by :func:`handcad.parts.palm.layout.plan_bay` with :func:`bay_router`), on through
+a guide tube where the straight run to its target would meet the abduction housing, the hub or a servo;
+the thumb's tube rises above the chimney's top, so that its run comes down onto the mouth. The thumb
+cable's run keeps clear of the thumb at every abduction and flexion (:func:`handcad.parts.clearance.thumb_run_clear`).
 """
 from __future__ import annotations
 
@@ -14,12 +16,12 @@ from functools import partial
 import numpy as np
 
 from handcad.core.mesh import segment_manifold
+from handcad.core.errors import InputError
 from handcad.core.partset import ENTRY_MIN_ANGLE_DEG
 from handcad.parts import clearance as cl
 from handcad.parts import routing as rt
 from handcad.parts.geometry import cylinder
 from handcad.parts.palm.layout import meets
-from handcad.parts.thumb import entry_local, entry_normal, entry_x_max
 
 FINGER_OF = {"index": "index", "middle": "middle", "ring_pinky": "ring"}     # cable servo -> the finger it closes
 
@@ -32,8 +34,6 @@ class Routes:
     tube_bores: list = field(default_factory=list)     # the bores drilled again through the tubes
     cable_holes: list = field(default_factory=list)    # floor holes (meta)
     routes: list = field(default_factory=list)         # one record per cable (meta)
-    entry_x: float = 0.0                               # the thumb cable's entry (handcad.parts.thumb.entry_local)
-    entry_side: int = 0
 
 
 def route_record(servo, p, pts, params, r_cab) -> dict:
@@ -62,17 +62,14 @@ def cable_axis_points(a, b, r):
     return p + np.linspace(0.0, 1.0, n)[:, None] * (q - p)
 
 
-def thumb_entry(pp, x, y):
-    """(entry point, outward normal, side) on the metacarpal for a cable coming from beside (x, y): the side
-    face towards it."""
-    M = pp.M
-    side = 1 if float(M[:2, 0] @ (np.array([x, y]) - pp.entry0[:2])) >= 0 else -1
-    return (M @ entry_local(pp.design, pp.tg, 0.0, side))[:3], M[:3, :3] @ entry_normal(pp.tg, side), side
+UP = np.array([0.0, 0.0, 1.0])      # outward normal of the chimney's top face, where the thumb cable enters
 
 
-def target_of(pp, n, x, y):
-    """Where the cable of servo n, rising at (x, y), is headed."""
-    return thumb_entry(pp, x, y)[0] if n == "thumb_flexion" else pp.targets[n]
+def thumb_run_ok(pp, a) -> bool:
+    """The thumb cable's straight run from the palm-fixed point a onto the mouth: steep enough onto the
+    chimney's top (ENTRY_MIN_ANGLE_DEG) and clear of the moving thumb."""
+    return (rt.face_angle_deg(a, pp.entry0, UP) >= ENTRY_MIN_ANGLE_DEG
+            and cl.thumb_run_clear(pp.design, pp.tg, pp.root, a, pp.entry0, pp.r_cab + pp.params.part_clearance))
 
 
 def tube_box(pp, x, y, z):
@@ -95,7 +92,6 @@ class _Rise:
     y: float
     thumb: bool
     target: np.ndarray
-    normal: np.ndarray | None
     blocks: list        # boxes its run passes: servos, the abduction housing, the tubes placed before
     runs: list          # the runs placed before: its tube must not block them
     discs: list         # vertical discs its run keeps out of
@@ -106,21 +102,23 @@ def mouth_z(pp, boxes, n, x, y, placed):
     runs clear to its target (see :func:`bay_router`); None if there is none."""
     thumb = n == "thumb_flexion"
     others = [tube_box(pp, *xy, z) for xy, z in placed.values() if z > pp.z_floor]
-    runs = [(np.array([*xy, z]), target_of(pp, m, *xy)) for m, (xy, z) in placed.items()]
+    runs = [(np.array([*xy, z]), pp.targets[m]) for m, (xy, z) in placed.items()]
     # the finger cables keep out of the palm's notch round the hub, the thumb's own cable only out of
-    # the hub (it crosses the notch to its entry)
+    # the hub (it comes down onto the chimney's mouth above it)
     nb = pp.notch_b
     discs = [(0.0, 0.0, pp.hub_r, -pp.params.thumb_hub_height, 0.0) if thumb else (0.0, 0.0, pp.r_notch, nb[0, 2], nb[1, 2])]
-    target, normal, _ = thumb_entry(pp, x, y) if thumb else (pp.targets[n], None, 0)
-    rise = _Rise(x, y, thumb, target, normal, boxes + others, runs, discs)
-    return rt.rise(pp.z_floor, target[2] - pp.grow, partial(_mouth_clear, pp, rise))
+    target = pp.targets[n]
+    rise = _Rise(x, y, thumb, target, boxes + others, runs, discs)
+    # a finger cable's tube ends below its column; the thumb's rises above the mouth, up to under the lid
+    top = pp.z_split - pp.r_tube - pp.params.part_clearance if thumb else target[2] - pp.grow
+    return rt.rise(pp.z_floor, top, partial(_mouth_clear, pp, rise))
 
 
 def _mouth_clear(pp, r: _Rise, z):
     """True: this mouth height works; False: it does not; STOP: no higher one can (the tube would meet the
     thumb's swept region or block a run placed before)."""
     x, y = r.x, r.y
-    if r.thumb and rt.face_angle_deg((x, y, z), r.target, r.normal) < ENTRY_MIN_ANGLE_DEG:
+    if r.thumb and rt.face_angle_deg((x, y, z), r.target, UP) < ENTRY_MIN_ANGLE_DEG:
         return False
     if rt.seg_hits((x, y, z), r.target, r.blocks, pp.grow, r.discs):
         return False
@@ -129,29 +127,48 @@ def _mouth_clear(pp, r: _Rise, z):
         if any(rt.seg_hits(a, b, [tb], pp.grow) for a, b in r.runs) or meets(tb, [pp.thumb_m], 0.0):
             return rt.STOP
     if r.thumb:
-        return True
+        return cl.thumb_run_clear(pp.design, pp.tg, pp.root, (x, y, z), r.target, pp.r_cab + pp.params.part_clearance)
     # a point of the cable's axis surely inside the thumb's region: it meets it (spares the boolean)
     if cl.inside_thumb(pp.bands, cable_axis_points((x, y, z), r.target, pp.r_cab)).any():
         return False
     return (cable_manifold((x, y, z), r.target, pp.r_cab) ^ pp.thumb_m).is_empty()
 
 
+def palm_guide(pp, tp) -> np.ndarray:
+    """The "palm" layout's guide for the thumb cable: where its run, in the pulley's groove plane towards the
+    mouth's point in that plane, leaves the palm's front wall (the footprint's front face; the thumb base stands
+    in front of it). The cable runs off the pulley in its groove plane (no fleet angle) through a hole in the
+    front wall and turns at the hole's mouth towards the chimney's mouth on the axis."""
+    Eg = np.array([rt.groove_plane_x(tp, pp.params), pp.entry0[1], pp.entry0[2]])
+    S = max(rt.tangent_starts(tp, Eg, pp.params, pp.r_cab), key=lambda q: q[2])
+    y_face = float(pp.foot[0, 1])
+    if not Eg[1] < y_face < S[1]:
+        raise InputError("thumb.theta_2t", pp.design.thumb.theta_2t, "the thumb cable's pulley and the chimney's "
+                         "mouth are not on either side of the palm's front wall: no place for its guide")
+    G = S + (y_face - S[1]) / (Eg[1] - S[1]) * (Eg - S)
+    if cl.inside_thumb(pp.bands, G[None, :]).any():
+        raise InputError("thumb.theta_2t", pp.design.thumb.theta_2t, "the thumb cable's guide hole in the palm's "
+                         "front wall falls in the thumb's pocket")
+    return G
+
+
 def palm_routes(pp) -> Routes:
-    """The "palm" layout's routes: the thumb cable straight from its pulley to the entry, which moves across
-    the metacarpal towards the groove plane (the smallest fleet angle); each finger cable straight up from
-    its pulley's groove into its lid channel and column."""
-    params, M, tg, r_cab = pp.params, pp.M, pp.tg, pp.r_cab
+    """The "palm" layout's routes: the thumb cable from its pulley in the groove plane to its guide in the
+    pocket's wall (:func:`palm_guide`), then down onto the chimney's mouth on the abduction axis; each finger
+    cable straight up from its pulley's groove into its lid channel and column."""
+    params, tg, r_cab = pp.params, pp.tg, pp.r_cab
     out = Routes()
     tp = pp.place["thumb_flexion"]
-    x_t = rt.groove_plane_x(tp, params)
-    if abs(M[0, 0]) > 1e-9:
-        lim = entry_x_max(tg, params)
-        out.entry_x = float(np.clip((x_t - pp.entry0[0]) / M[0, 0], -lim, lim))
-    entry = (M @ entry_local(pp.design, tg, out.entry_x))[:3]
-    S = max(rt.tangent_starts(tp, entry, params, r_cab), key=lambda q: q[2])
-    out.tools.append(cylinder(tg.channel_diameter / 2, S, entry))
-    out.routes.append(dict(route_record("thumb_flexion", tp, [S, entry], params, r_cab),
-                           entry_face_angle_deg=rt.face_angle_deg(S, entry, M[:3, :3] @ entry_normal(tg, 0))))
+    entry = pp.entry0
+    G = palm_guide(pp, tp)
+    S = max(rt.tangent_starts(tp, G, params, r_cab), key=lambda q: q[2])
+    if not thumb_run_ok(pp, G):
+        raise InputError("thumb.theta_2t", pp.design.thumb.theta_2t,
+                         "the thumb cable's run from its guide in the palm to the chimney's mouth meets the moving thumb "
+                         f"or comes onto the mouth flatter than {ENTRY_MIN_ANGLE_DEG:g} deg")
+    out.tools += [cylinder(tg.channel_diameter / 2, S, G), cylinder(tg.channel_diameter / 2, G, entry)]
+    out.routes.append(dict(route_record("thumb_flexion", tp, [S, G, entry], params, r_cab),
+                           entry_face_angle_deg=rt.face_angle_deg(G, entry, UP)))
     for n, f in FINGER_OF.items():
         xy, p = pp.lines[f], pp.place[n]
         k = (p.radius + r_cab) / p.radius      # the cable's axis on the groove
@@ -172,8 +189,7 @@ def bay_routes(pp) -> Routes:
         f = FINGER_OF.get(n)
         target = pp.targets[n]
         if f is None:
-            entry, _, out.entry_side = thumb_entry(pp, x, y)
-            target = entry
+            entry = target
         hb, top = np.array([x, y, z_bot]), np.array([x, y, z_floor])
         S = max(rt.tangent_starts(p, hb, params, r_cab), key=lambda q: q[2])
         pts = [S, hb, top]
@@ -195,6 +211,6 @@ def bay_routes(pp) -> Routes:
                                 "guide_tube_radius_mm": pp.r_tube})
         rec = route_record(n, p, pts, params, r_cab)
         if f is None:
-            rec["entry_face_angle_deg"] = rt.face_angle_deg(pts[-2], entry, pp.M[:3, :3] @ entry_normal(tg, out.entry_side))
+            rec["entry_face_angle_deg"] = rt.face_angle_deg(pts[-2], entry, UP)
         out.routes.append(rec)
     return out

@@ -122,7 +122,6 @@ def lower_piece(pp, tools, routes, skin, rim_xy, base_xy) -> Part:
                 {"layout": pp.layout, "screw": ps.key, "wrist_flange": pp.bay_b is None, "z_split_mm": z_split,
                  "sweep_islands_removed_mm3": islands_lower, "fasteners": fast_lower,
                  "skin_cuts": len(skin), "thin_webs": webs, "cable_holes": routes.cable_holes, "cable_routes": routes.routes,
-                 "thumb_entry_x_mm": routes.entry_x, "thumb_entry_side": routes.entry_side,
                  "bay_shift_mm": pp.bay_shift})
 
 
