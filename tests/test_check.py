@@ -184,7 +184,8 @@ def test_cable_route_through_a_part_fails_and_names_it():
     route = {"servo": "index", "points": [[-20, 0, 0], [-20, 0, 20], [20, 0, 20]],
              "fleet_angle_deg": 0.0, "fleet_limit_deg": 5.0}
     owner = geom(box_mesh((2, 2, 2), at=(0, 30, 0)), name="palm_lower", meta={"cable_routes": [route], "cable_diameter_mm": 0.5})
-    assert cable_route_checks(_model([wall, owner]), LIMITS).ok
+    guide = geom(box_mesh((2.6, 2, 2.6), at=(-18.3, 0, 18.3)), name="guide")     # inside the turn, 0.4 mm off the cable
+    assert cable_route_checks(_model([wall, owner, guide]), LIMITS).ok
     through = dict(route, points=[[-20, 0, 0], [20, 0, 0]])
     owner.meta["cable_routes"] = [through]
     bad = failed(cable_route_checks(_model([wall, owner]), LIMITS), "cable_route")
@@ -193,6 +194,19 @@ def test_cable_route_through_a_part_fails_and_names_it():
     rep = cable_route_checks(_model([wall, owner]), LIMITS)
     assert [r.figure for r in failed(rep, "cable_fleet_angle")] == [7.0]
     assert [r.figure for r in failed(rep, "cable_entry_angle")] == [5.0]
+
+
+def test_a_cable_turning_in_the_air_is_not_held():
+    """``cable_bend_held``: a route's turn rests on a guide (a hole's edge, a tube's mouth): palm material within
+    its bore's radius + 0.3 mm of the turn's point on the inside of the turn. Broken input: the same turn with
+    the guide block moved 1.5 mm away (the cable would turn in the air); and on the guide's outside."""
+    route = {"servo": "index", "points": [[-20, 0, 0], [-20, 0, 20], [20, 0, 20]], "bore_radius_mm": 0.6,
+             "fleet_angle_deg": 0.0, "fleet_limit_deg": 5.0}
+    owner = geom(box_mesh((2, 2, 2), at=(0, 30, 0)), name="palm_lower", meta={"cable_routes": [route], "cable_diameter_mm": 0.5})
+    for at, ok in (((-18.3, 0, 18.3), True), ((-17.2, 0, 17.2), False), ((-21.7, 0, 21.7), False)):
+        guide = geom(box_mesh((2.6, 2, 2.6), at=at), name="guide")
+        rows = [r for r in cable_route_checks(_model([owner, guide]), LIMITS).results if r.name == "cable_bend_held"]
+        assert len(rows) == 1 and rows[0].ok is ok and "turns 90.0 deg" in rows[0].note, (at, rows)
 
 
 def test_contact_clearance_range():

@@ -2,6 +2,8 @@
 (the thumb cable's last run also against the moving thumb)."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from handcad.check.geometry import aabb, aabb_gap, capsule, overlap_volume
@@ -83,6 +85,12 @@ def cable_route_checks(model: Model, limits: Limits) -> Report:
             hit = tuple(sorted(n for n, v in cuts.items() if v > limits.tolerances.collision_mm3)) or (owner,)
             rep.add("cable_route", hit, worst <= limits.tolerances.collision_mm3, worst, limits.tolerances.collision_mm3,
                     "mm3 cut", f"{label}: {len(pts) - 1} straight runs, a {cable:g} mm cable, against every part")
+            bore = float(route.get("bore_radius_mm", cable / 2 + BEND_HOLE_MM))
+            for i, held, vol in bends_held(model, pts, bore, limits):
+                rep.add("cable_bend_held", (owner,), held, vol, BEND_HELD_MIN_MM3, "mm3 of guide",
+                        f"{label}: point {i} turns {math.degrees(_turn(pts, i)):.1f} deg; the palm's material within "
+                        f"{bore + limits.guide_contact_mm:g} mm of it (its bore's radius and the contact margin) on the "
+                        "inside of the turn")
             if "fleet_angle_deg" in route:
                 fa, fl = float(route["fleet_angle_deg"]), float(route["fleet_limit_deg"])
                 rep.add("cable_fleet_angle", (owner,), fa <= fl, fa, fl, "deg", f"{label}: off the pulley, out of the groove plane")
@@ -102,6 +110,39 @@ def cable_route_checks(model: Model, limits: Limits) -> Report:
                         f"{label}: from its last palm guide to the metacarpal's entry, {n} abductions over the "
                         f"range, {lo:.2f}..{hi:.2f} mm")
     return rep
+
+
+BEND_HOLE_MM = 0.35        # a route without its bore's radius: the cable + 0.7 mm (params.cable_channel_clearance)
+BEND_HELD_MIN_MM3 = 1e-3   # guide material on the inside of a turn, at least
+
+
+def _turn(pts, i) -> float:
+    u, v = pts[i] - pts[i - 1], pts[i + 1] - pts[i]
+    return math.acos(float(np.clip(u @ v / (np.linalg.norm(u) * np.linalg.norm(v)), -1.0, 1.0)))
+
+
+def bends_held(model: Model, pts, bore_r: float, limits: Limits) -> list:
+    """Every interior point of a route where it turns more than TURN_FREE_DEG: [(index, held, volume)]; held
+    when the palm's parts (body "palm") have material within bore_r + GUIDE_CONTACT_MM of the point (the route's
+    points run on its bores' axes) on the inside of the turn (the half-space towards the turn's centre): a
+    hole's edge, a tube's mouth, a lid channel. A turn in the air (no guide) is not held."""
+    import manifold3d
+    out = []
+    palm = [g.manifold for g in model.parts.values() if g.mesh_world is not None and g.body == "palm"]
+    for i in range(1, len(pts) - 1):
+        if math.degrees(_turn(pts, i)) <= limits.turn_free_deg:
+            continue
+        u = (pts[i] - pts[i - 1]) / np.linalg.norm(pts[i] - pts[i - 1])
+        v = (pts[i + 1] - pts[i]) / np.linalg.norm(pts[i + 1] - pts[i])
+        n = v - u
+        n /= np.linalg.norm(n)
+        rho = bore_r + limits.guide_contact_mm
+        ball = manifold3d.Manifold.sphere(rho, 24).translate(tuple(pts[i]))
+        half = ball.trim_by_plane(tuple(float(c) for c in n), float(n @ pts[i]))
+        lo, hi = aabb(half)
+        vol = sum(overlap_volume(half, m) for m in palm if aabb_gap((lo, hi), aabb(m)) == 0.0)
+        out.append((i, vol >= BEND_HELD_MIN_MM3, vol))
+    return out
 
 
 def thumb_run_motion(model: Model, guide, entry, cable: float, limits: Limits) -> tuple[float, str, int]:

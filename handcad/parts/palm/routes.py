@@ -36,9 +36,10 @@ class Routes:
     routes: list = field(default_factory=list)         # one record per cable (meta)
 
 
-def route_record(servo, p, pts, params, r_cab) -> dict:
-    """A cable route record: its points and the fleet angle of its run off the pulley (and the limit)."""
-    return {"servo": servo, "points": [[float(v) for v in q] for q in pts],
+def route_record(servo, p, pts, params, r_cab, bore_r: float) -> dict:
+    """A cable route record: its points, the radius of the bores it runs through (its turns sit on their
+    edges) and the fleet angle of its run off the pulley (and the limit)."""
+    return {"servo": servo, "points": [[float(v) for v in q] for q in pts], "bore_radius_mm": float(bore_r),
             "fleet_angle_deg": rt.fleet_angle_deg(p, pts[0], pts[1]),
             "fleet_limit_deg": rt.fleet_limit_deg(p.radius, params, r_cab) - params.fleet_margin_deg}
 
@@ -167,14 +168,15 @@ def palm_routes(pp) -> Routes:
                          "the thumb cable's run from its guide in the palm to the chimney's mouth meets the moving thumb "
                          f"or comes onto the mouth flatter than {ENTRY_MIN_ANGLE_DEG:g} deg")
     out.tools += [cylinder(tg.channel_diameter / 2, S, G), cylinder(tg.channel_diameter / 2, G, entry)]
-    out.routes.append(dict(route_record("thumb_flexion", tp, [S, G, entry], params, r_cab),
+    out.routes.append(dict(route_record("thumb_flexion", tp, [S, G, entry], params, r_cab, tg.channel_diameter / 2),
                            entry_face_angle_deg=rt.face_angle_deg(G, entry, UP)))
     for n, f in FINGER_OF.items():
         xy, p = pp.lines[f], pp.place[n]
         k = (p.radius + r_cab) / p.radius      # the cable's axis on the groove
         pt = min((p.groove_point(params, (0.0, sg * k)) for sg in (-1.0, 1.0)), key=lambda q: np.linalg.norm(q[:2] - xy))
         out.routes.append(route_record(n, p, [pt, np.array([xy[0], xy[1], pp.z_split]),
-                                              np.array([xy[0], xy[1], pp.bases[f][2]])], params, r_cab))
+                                              np.array([xy[0], xy[1], pp.bases[f][2]])], params, r_cab,
+                                       pp.geoms[f].channel_diameter / 2))
     return out
 
 
@@ -209,7 +211,7 @@ def bay_routes(pp) -> Routes:
                                 "z_mm": [float(z_bot), float(z_floor)],
                                 "guide_tube_top_mm": float(z_mouth) if z_mouth > z_floor else None,
                                 "guide_tube_radius_mm": pp.r_tube})
-        rec = route_record(n, p, pts, params, r_cab)
+        rec = route_record(n, p, pts, params, r_cab, pp.r_hole)
         if f is None:
             rec["entry_face_angle_deg"] = rt.face_angle_deg(pts[-2], entry, UP)
         out.routes.append(rec)
