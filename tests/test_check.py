@@ -380,3 +380,15 @@ def test_grasp_size_fails_without_a_closed_palm_instead_of_crashing(fake_model, 
     posed = Posed(fake_model, [n for n, g in fake_model.parts.items() if g.mesh_world is not None])
     rep = G.grasp_size(fake_model, Limits(), FX.FakeAssembly(), posed)
     assert not rep.ok and rep.results[0].name == "grasp_size" and "missing" in rep.results[0].note
+
+
+def test_a_palm_route_that_turns_too_much_fails_tendon_wrap():
+    """``tendon_wrap`` on a v1 route: e^(mu x the route's turns) against templates/materials.toml's
+    capstan_factor_max (2.5) with mu of the cable (hardware.toml, 0.15). Hand calculation: four right angles
+    (360 deg) give e^(0.15 x 2 pi) = 2.57 and fail; one (90 deg) gives 1.27."""
+    zig = [[0, 0, 0], [0, 0, 10], [10, 0, 10], [10, 0, 0], [20, 0, 0], [20, 0, 10]]
+    for pts, factor, ok in ((zig, math.exp(0.15 * 2 * math.pi), False), (zig[:3], math.exp(0.15 * math.pi / 2), True)):
+        route = {"servo": "index", "points": pts, "fleet_angle_deg": 0.0, "fleet_limit_deg": 5.0}
+        owner = geom(box_mesh((2, 2, 2), at=(0, 30, 0)), name="palm_lower", meta={"cable_routes": [route], "cable_diameter_mm": 0.5})
+        rows = [r for r in cable_route_checks(_model([owner]), LIMITS).results if r.name == "tendon_wrap"]
+        assert len(rows) == 1 and rows[0].ok is ok and rows[0].figure == pytest.approx(factor) and rows[0].limit == 2.5, rows

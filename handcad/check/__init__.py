@@ -42,7 +42,8 @@ mating
     minimum gap inside the intended range. ``static_overlap``: no two other
     parts intersect at the open pose. The palm's recorded cable routes: ``cable_route`` (no run cuts a
     part), ``cable_fleet_angle``, ``cable_entry_angle``, ``cable_bend_held`` (every turn rests on palm
-    material: a hole's edge, a tube's mouth, a lid channel), and for the thumb's flexion cable
+    material: a hole's edge, a tube's mouth, a lid channel), ``tendon_wrap`` (the capstan factor of its turns
+    from the pulley to the first joint, the thumb's way in included), and for the thumb's flexion cable
     ``cable_route_thumb_motion`` (its last run clear of the thumb's parts over the abduction range, open and
     closed) and ``tendon_length_abduction`` (the free run to its entry over the abduction range).
 motion

@@ -11,6 +11,7 @@ from handcad.check.limits import Limits
 from handcad.check.model import Model
 from handcad.check.part import cable_diameter_mm
 from handcad.check.report import Report
+from handcad.check.tendons import capstan_limit
 from handcad.core.partset import ENTRY_MIN_ANGLE_DEG
 
 
@@ -85,6 +86,12 @@ def cable_route_checks(model: Model, limits: Limits) -> Report:
             hit = tuple(sorted(n for n, v in cuts.items() if v > limits.tolerances.collision_mm3)) or (owner,)
             rep.add("cable_route", hit, worst <= limits.tolerances.collision_mm3, worst, limits.tolerances.collision_mm3,
                     "mm3 cut", f"{label}: {len(pts) - 1} straight runs, a {cable:g} mm cable, against every part")
+            wrap, mu, src = route_wrap(model, route, pts)
+            lim = capstan_limit()
+            if mu is not None and lim is not None:
+                factor = math.exp(mu * wrap)
+                rep.add("tendon_wrap", (owner,), factor <= lim, factor, lim, "x",
+                        f"{label}: wrap {math.degrees(wrap):.1f} deg from the pulley to its first joint, mu {mu:g} ({src})")
             bore = float(route.get("bore_radius_mm", cable / 2 + BEND_HOLE_MM))
             for i, held, vol in bends_held(model, pts, bore, limits):
                 rep.add("cable_bend_held", (owner,), held, vol, BEND_HELD_MIN_MM3, "mm3 of guide",
@@ -114,6 +121,26 @@ def cable_route_checks(model: Model, limits: Limits) -> Report:
 
 BEND_HOLE_MM = 0.35        # a route without its bore's radius: the cable + 0.7 mm (params.cable_channel_clearance)
 BEND_HELD_MIN_MM3 = 1e-3   # guide material on the inside of a turn, at least
+
+
+def route_wrap(model: Model, route, pts) -> tuple[float, float | None, str]:
+    """(total turning angle rad, mu, its source) of a palm route from its pulley to the digit's first joint:
+    its points' turns and, for the thumb cable, its way in (the turn onto the metacarpal's recorded cable line
+    and along it: the chimney's mouth and the root's bend)."""
+    from handcad.core import templates
+    line = list(pts)
+    if route["servo"] == "thumb_flexion":
+        way = next((c["points"] for g in model.parts.values() if str(g.body) == "thumb_link1"
+                    for c in (g.meta.get("channels") or []) if c.get("points")), None)
+        if way is not None:
+            line += [np.asarray(p, float) for p in way[1:]]
+    total = sum(_turn(line, i) for i in range(1, len(line) - 1))
+    try:
+        hw = templates.load("hardware")
+        key = hw["defaults"]["cable"]
+        return total, float(hw["cable"][key]["friction_on_pla"]), f"hardware.toml [cable.{key}] friction_on_pla"
+    except (KeyError, TypeError, ValueError):
+        return total, None, ""
 
 
 def _turn(pts, i) -> float:
