@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from handcad.check import cable as C
 from handcad.check.geometry import aabb, aabb_gap, capsule, overlap_volume
 from handcad.check.limits import Limits
 from handcad.check.model import Model
@@ -95,7 +96,7 @@ def cable_route_checks(model: Model, limits: Limits) -> Report:
             bore = float(route.get("bore_radius_mm", cable / 2 + BEND_HOLE_MM))
             for i, held, vol in bends_held(model, pts, bore, limits):
                 rep.add("cable_bend_held", (owner,), held, vol, BEND_HELD_MIN_MM3, "mm3 of guide",
-                        f"{label}: point {i} turns {math.degrees(_turn(pts, i)):.1f} deg; the palm's material within "
+                        f"{label}: point {i} turns {math.degrees(C.turn_angle(pts[i - 1], pts[i], pts[i + 1])):.1f} deg; the palm's material within "
                         f"{bore + limits.guide_contact_mm:g} mm of it (its bore's radius and the contact margin) on the "
                         "inside of the turn")
             if "fleet_angle_deg" in route:
@@ -134,18 +135,13 @@ def route_wrap(model: Model, route, pts) -> tuple[float, float | None, str]:
                     for c in (g.meta.get("channels") or []) if c.get("points")), None)
         if way is not None:
             line += [np.asarray(p, float) for p in way[1:]]
-    total = sum(_turn(line, i) for i in range(1, len(line) - 1))
+    total, _ = C.wrap(line)
     try:
         hw = templates.load("hardware")
         key = hw["defaults"]["cable"]
         return total, float(hw["cable"][key]["friction_on_pla"]), f"hardware.toml [cable.{key}] friction_on_pla"
     except (KeyError, TypeError, ValueError):
         return total, None, ""
-
-
-def _turn(pts, i) -> float:
-    u, v = pts[i] - pts[i - 1], pts[i + 1] - pts[i]
-    return math.acos(float(np.clip(u @ v / (np.linalg.norm(u) * np.linalg.norm(v)), -1.0, 1.0)))
 
 
 def bends_held(model: Model, pts, bore_r: float, limits: Limits) -> list:
@@ -157,7 +153,7 @@ def bends_held(model: Model, pts, bore_r: float, limits: Limits) -> list:
     out = []
     palm = [g.manifold for g in model.parts.values() if g.mesh_world is not None and g.body == "palm"]
     for i in range(1, len(pts) - 1):
-        if math.degrees(_turn(pts, i)) <= limits.turn_free_deg:
+        if math.degrees(C.turn_angle(pts[i - 1], pts[i], pts[i + 1])) <= limits.turn_free_deg:
             continue
         u = (pts[i] - pts[i - 1]) / np.linalg.norm(pts[i] - pts[i - 1])
         v = (pts[i + 1] - pts[i]) / np.linalg.norm(pts[i + 1] - pts[i])

@@ -185,14 +185,8 @@ def _route(parts, servo) -> np.ndarray:
 
 def route_wrap_rad(points) -> float:
     """Total turning angle of a polyline (rad): the capstan wrap of a cable bending only at its points."""
-    p = np.asarray(points, float)
-    total = 0.0
-    for a, b, c in zip(p[:-2], p[1:-1], p[2:]):
-        u, v = b - a, c - b
-        nu, nv = np.linalg.norm(u), np.linalg.norm(v)
-        if nu > 1e-9 and nv > 1e-9:
-            total += math.acos(max(-1.0, min(1.0, float(u @ v) / (nu * nv))))
-    return total
+    from handcad.check.cable import wrap
+    return wrap(points)[0] if len(points) > 2 else 0.0
 
 
 def _digit(design, parts, digit, assembly, E) -> Digit:
