@@ -17,7 +17,6 @@ each digit, and its palm route is the palm's recorded ``cable_routes``.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np

@@ -16,17 +16,15 @@ image x -> -x: positions and meshes mirrored, hinge axes as -S a, so that positi
 from __future__ import annotations
 
 import io
-import json
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from handcad.core import templates
 from handcad.physics import meshes as MS
-from handcad.physics.figures import Hand, digit_wrap_rad, route_wrap_rad, tension_n
-from handcad.physics.tendons import split_equaliser, tendons_of
+from handcad.physics.figures import Hand, digit_wrap_rad, route_wrap_rad
+from handcad.physics.tendons import split_equaliser
 
 MM = 1e-3
 S = np.diag([-1.0, 1.0, 1.0])
