@@ -313,12 +313,9 @@ def _metacarpal_halves(design, g, params, root: Root):
 def mouth_tool(root: Root, up):
     """The chimney's mouth: its wall an arc of ``root.mouth_r`` tangent to the axis bore, opening by
     :data:`MOUTH_FLARE_DEG` at the top face; teardrop sections pointing up (the axis lies level in print)."""
-    from handcad.parts.digits.shapes import teardrop_loft
-    R, r0, phi = root.mouth_r, root.r_bore, math.radians(MOUTH_FLARE_DEG)
-    rise = R * math.sin(phi)
-    secs = [(rise - R * math.sin(t), r0 + R * (1 - math.cos(t))) for t in np.linspace(0.0, phi, MOUTH_STEPS)]
-    secs = [(rise + 0.3, r0)] + secs + [(-1.0, secs[-1][1])]
-    return teardrop_loft(secs[::-1], root.axis_point(root.t_top), root.down, up)
+    from handcad.parts.digits.shapes import radiused_mouth
+    return radiused_mouth(root.axis_point(root.t_top), root.down, root.r_bore, root.mouth_r, MOUTH_FLARE_DEG, up,
+                          MOUTH_STEPS)
 
 
 def side_print_tools(g, z0, z1, screw_z):

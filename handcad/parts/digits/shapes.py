@@ -63,6 +63,17 @@ def teardrop_loft(sections, p0, axis, up, flank_deg: float = TEARDROP_FLANK_DEG)
     return cq.Solid.makeLoft(wires, True)
 
 
+def radiused_mouth(p0, axis, r0, radius, flare_deg, up, steps: int = 8) -> cq.Solid:
+    """A bore's radiused mouth at p0 on a face, the bore (radius r0) running along ``axis`` into the part: its
+    wall an arc of ``radius`` tangent to the bore, opening by flare_deg at the face (a cable leaving the bore
+    turns over it by up to flare_deg); teardrop sections pointing ``up``, reaching 1 mm out past the face."""
+    phi = math.radians(flare_deg)
+    rise = radius * math.sin(phi)
+    secs = [(rise - radius * math.sin(t), r0 + radius * (1 - math.cos(t))) for t in np.linspace(0.0, phi, steps)]
+    secs = [(rise + 0.3, r0)] + secs + [(-1.0, secs[-1][1])]
+    return teardrop_loft(secs[::-1], p0, axis, up)
+
+
 def cone(r0, r1, p0, p1) -> cq.Solid:
     """A frustum from radius r0 at p0 to r1 at p1."""
     p0, p1 = np.asarray(p0, float), np.asarray(p1, float)

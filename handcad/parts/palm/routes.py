@@ -10,6 +10,7 @@ cable's run keeps clear of the thumb at every abduction and flexion (:func:`hand
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import partial
 
@@ -20,6 +21,7 @@ from handcad.core.errors import InputError
 from handcad.core.partset import ENTRY_MIN_ANGLE_DEG
 from handcad.parts import clearance as cl
 from handcad.parts import routing as rt
+from handcad.parts.digits.shapes import radiused_mouth
 from handcad.parts.geometry import cylinder
 from handcad.parts.palm.layout import meets
 
@@ -64,6 +66,7 @@ def cable_axis_points(a, b, r):
 
 
 UP = np.array([0.0, 0.0, 1.0])      # outward normal of the chimney's top face, where the thumb cable enters
+GUIDE_FLARE_MARGIN_DEG = 10.0       # the front-wall hole's mouth opens this much more than the cable turns there
 
 
 def thumb_run_ok(pp, a) -> bool:
@@ -167,8 +170,14 @@ def palm_routes(pp) -> Routes:
         raise InputError("thumb.theta_2t", pp.design.thumb.theta_2t,
                          "the thumb cable's run from its guide in the palm to the chimney's mouth meets the moving thumb "
                          f"or comes onto the mouth flatter than {ENTRY_MIN_ANGLE_DEG:g} deg")
-    out.tools += [cylinder(tg.channel_diameter / 2, S, G), cylinder(tg.channel_diameter / 2, G, entry)]
-    out.routes.append(dict(route_record("thumb_flexion", tp, [S, G, entry], params, r_cab, tg.channel_diameter / 2),
+    # the hole's mouth on the front face is radiused (params.cable_bend_d cable diameters), opening a little
+    # more than the cable turns there
+    u, v = (G - S) / np.linalg.norm(G - S), (entry - G) / np.linalg.norm(entry - G)
+    flare = math.degrees(math.acos(float(np.clip(u @ v, -1.0, 1.0)))) + GUIDE_FLARE_MARGIN_DEG
+    R, r0 = params.cable_bend_d * pp.hw.cable_diameter_mm, tg.channel_diameter / 2
+    out.tools += [cylinder(r0, S, G), cylinder(r0, G, entry), radiused_mouth(G, -u, r0, R, flare, UP)]
+    bore = r0 + R * (1.0 - math.cos(math.radians(flare)))
+    out.routes.append(dict(route_record("thumb_flexion", tp, [S, G, entry], params, r_cab, bore),
                            entry_face_angle_deg=rt.face_angle_deg(G, entry, UP)))
     for n, f in FINGER_OF.items():
         xy, p = pp.lines[f], pp.place[n]
