@@ -230,7 +230,7 @@ def build_thumb(design, params, hw) -> list[Part]:
             "open_abduction_deg": open_abduction(design)}
     path = [(M @ np.append(p, 1.0))[:3] for p in root.path()] + [(M @ np.array([0.0, g.channel_y, j - g.gap / 2, 1.0]))[:3]]
     entry = {"cable_entry_mm": [round(float(v), 6) for v in path[0]], "chimney_top_mm": root.t_top,
-             "chimney_radius_mm": root.r_out, "mouth_radius_mm": root.mouth_r, "root_bend_radius_mm": root.mouth_r,
+             "chimney_radius_mm": root.r_out, "mouth_radius_mm": root.mouth_r, "root_bend_radius_mm": float(np.linalg.norm(root.arc.start - root.arc.centre)),
              "root_bend_deg": float(root.arc.angle_deg), "cable_diameter_mm": hw.cable_diameter_mm}
     # the cable's line from the mouth down the axis, round the root's bend and up the channel to the joint: the
     # cable_channel check sweeps a cable along it through the palmar half

@@ -138,11 +138,12 @@ def _mouth_clear(pp, r: _Rise, z):
     return (cable_manifold((x, y, z), r.target, pp.r_cab) ^ pp.thumb_m).is_empty()
 
 
-def palm_guide(pp, tp) -> np.ndarray:
+def palm_guide(pp, tp) -> tuple[np.ndarray, np.ndarray]:
     """The "palm" layout's guide for the thumb cable: where its run, in the pulley's groove plane towards the
     mouth's point in that plane, leaves the palm's front wall (the footprint's front face; the thumb base stands
     in front of it). The cable runs off the pulley in its groove plane (no fleet angle) through a hole in the
-    front wall and turns at the hole's mouth towards the chimney's mouth on the axis."""
+    front wall and turns at the hole's mouth towards the chimney's mouth on the axis. Returns (the cable's
+    tangent start on the pulley, the guide)."""
     Eg = np.array([rt.groove_plane_x(tp, pp.params), pp.entry0[1], pp.entry0[2]])
     S = max(rt.tangent_starts(tp, Eg, pp.params, pp.r_cab), key=lambda q: q[2])
     y_face = float(pp.foot[0, 1])
@@ -153,7 +154,7 @@ def palm_guide(pp, tp) -> np.ndarray:
     if cl.inside_thumb(pp.bands, G[None, :]).any():
         raise InputError("thumb.theta_2t", pp.design.thumb.theta_2t, "the thumb cable's guide hole in the palm's "
                          "front wall falls in the thumb's pocket")
-    return G
+    return S, G
 
 
 def palm_routes(pp) -> Routes:
@@ -164,8 +165,7 @@ def palm_routes(pp) -> Routes:
     out = Routes()
     tp = pp.place["thumb_flexion"]
     entry = pp.entry0
-    G = palm_guide(pp, tp)
-    S = max(rt.tangent_starts(tp, G, params, r_cab), key=lambda q: q[2])
+    S, G = palm_guide(pp, tp)
     if not thumb_run_ok(pp, G):
         raise InputError("thumb.theta_2t", pp.design.thumb.theta_2t,
                          "the thumb cable's run from its guide in the palm to the chimney's mouth meets the moving thumb "
