@@ -25,12 +25,12 @@ SLICE ?= 0
 help: ## list the targets
 	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | expand -t 10
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml constraints.txt
 	@if command -v uv >/dev/null 2>&1 || python3 -m pip install -q uv >/dev/null 2>&1; then \
 	  UV="$$(command -v uv || echo python3 -m uv)"; \
-	  $$UV venv -q --allow-existing $(VENV) && $$UV pip install -q --python $(PY) -e '.[test]'; \
+	  $$UV venv -q --allow-existing $(VENV) && $$UV pip install -q --python $(PY) -c constraints.txt -e '.[test]'; \
 	else \
-	  python3 -m venv $(VENV) && $(PY) -m pip install -q -e '.[test]'; \
+	  python3 -m venv $(VENV) && $(PY) -m pip install -q -c constraints.txt -e '.[test]'; \
 	fi
 	@touch $@
 
