@@ -3,11 +3,9 @@ from __future__ import annotations
 
 import json
 import shutil
-from dataclasses import replace
 
 import pytest
 
-from handcad.design import schema as D
 
 
 @pytest.mark.parametrize("side", ["right", "left"])

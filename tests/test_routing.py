@@ -81,7 +81,6 @@ def test_inside_thumb_never_says_inside_where_the_manifold_is_not():
     from handcad.core.catalogue import load_hardware
     from handcad.design import schema as D
     from handcad.parts import clearance as cl
-    from handcad.parts import finger
     from handcad.parts.params import PartParams
     from handcad.parts.thumb import thumb_geom
 

@@ -1,8 +1,6 @@
 """``handcad batch HANDS.csv --out DIR``: a clinic's list, each row optimized and exported in parallel."""
 from __future__ import annotations
 
-import sys
-
 from handcad.core.options import number, whole
 
 

@@ -204,10 +204,10 @@ def _clamps(lay: ThumbLayout, dp, sc, th):
     lay.strip_z = (z0, lay.z_bend - 1.0)
     j = lay.joints["flexion"]
     lim2 = lay.z_bend - sec.half * math.tan(math.radians(th.theta_4t) / 2)
-    for link, zr, field in (("link1", (z0, j.lo), "thumb.l_1t"), ("link2", (j.hi, lim2), "thumb.l_2t")):
+    for link, zr, param in (("link1", (z0, j.lo), "thumb.l_1t"), ("link2", (j.hi, lim2), "thumb.l_2t")):
         win = screw_window(lay, link, st, sc.pilot_d / 2, sc.clear_d / 2 + dp.wall, dp, cone=0.0, z_range=zr)
         if win is None:
-            raise InputError(field, None, f"no room for the thumb's {link} clamp screws")
+            raise InputError(param, None, f"no room for the thumb's {link} clamp screws")
         z = 0.5 * (win[0] + win[1])
         for i, x in enumerate((-sec.screw_x, sec.screw_x)):
             lay.screws.append(ScrewAt(f"{link}_s{i + 1}", link, sc, np.array([x, sec.half, z]), DOWN.copy(), st,
