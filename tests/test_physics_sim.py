@@ -7,7 +7,6 @@ import shutil
 import pytest
 
 
-
 @pytest.mark.parametrize("side", ["right", "left"])
 @pytest.mark.parametrize("which", ["paper_set", "child_set"])
 def test_model_compiles_and_matches_calibration(request, which, side):
@@ -159,3 +158,28 @@ def test_trial_objects_start_clear_of_the_hand_and_seated_on_the_palm(paper_set)
     T.seat_on_palm(sc, clear)
     T.clear_start(sc, clear)
     assert least_gap_mm() >= clear - 0.1
+
+
+def test_the_lateral_presets_thumb_gap_to_the_curled_index_is_measured(paper_set, monkeypatch):
+    """Why no card is held in the lateral (key) grasp: with the preset's index curled to 0.9 its link 2 lies
+    folded beside the thumb's path, which passes it about 1 mm clear (the hulls; paper set, both sides alike),
+    so no card thinner than that is squeezed. The broken input: the index at 0.65, its link 2 across the thumb's
+    path, which then runs into it (a negative gap: the finger stops the thumb)."""
+    import copy
+
+    from handcad.core import templates
+    from handcad.physics import model as PM
+    from handcad.physics.predict import table_iv
+    from handcad.physics.scene import Scene, lateral_gap
+    card = next(o for o in table_iv() if o["grasp"] == "lateral")
+    gaps = {side: lateral_gap(Scene(PM.build(paper_set, side), "box"), card) for side in ("right", "left")}
+    right = gaps["right"]
+    assert right["finger"] == "index" and right["finger_share"] == 0.9
+    assert 0.5 < right["least_gap_mm"] < 2.0, right
+    assert gaps["left"]["least_gap_mm"] == pytest.approx(right["least_gap_mm"], abs=1e-3)
+    load = templates.load
+    grasps = copy.deepcopy(load("grasps"))
+    grasps["preset"]["lateral"]["index"] = 0.65
+    monkeypatch.setattr(templates, "load", lambda name: grasps if name == "grasps" else load(name))
+    crossed = lateral_gap(Scene(PM.build(paper_set, "right"), "box"), card)
+    assert crossed["finger_share"] == 0.65 and crossed["least_gap_mm"] < -5.0, crossed

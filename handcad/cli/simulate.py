@@ -56,6 +56,11 @@ def report_lines(res) -> list[str]:
     for k in ("unassisted", "assisted"):
         out.append(f"largest cylinder {k:10s} {lc[k].get('largest_mm')} mm (paper {lc['paper_mm'][k]:g} mm)")
     out.append(f"smallest object held {res['smallest_object']['smallest_mm']} mm")
+    gap = res["smallest_object"].get("thumb_to_finger")
+    if gap:
+        out.append(f"  lateral preset: the thumb passes the {gap['finger']} (at share {gap['finger_share']:g}) "
+                   f"{gap['least_gap_mm']:.2f} mm clear at {gap['at_thumb_flexion_deg']:g} deg of flexion"
+                   + (" (a thinner card is never squeezed)" if gap["least_gap_mm"] > 0 else " (the finger stops it)"))
     for h in res["holding"]:
         out.append(f"holding {h['object']:16s} {h.get('held_mass_g')} g (paper {h['paper_weight_g']:g} g)"
                    + (" (the simulation diverged)" if h.get("diverged") else ""))

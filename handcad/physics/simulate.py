@@ -29,7 +29,7 @@ from handcad.physics import model as PM
 from handcad.physics import performance as PF
 from handcad.physics import trials as T
 from handcad.physics.predict import table_iv
-from handcad.physics.scene import Scene, placement
+from handcad.physics.scene import Scene, lateral_gap, placement
 
 QUICK = {"bisect_steps": 2, "mass_steps": 2, "hold_s": 0.3, "close_s": 0.9, "settle_s": 0.1, "cylinder_scan_mm": 40.0}
 
@@ -127,7 +127,8 @@ def smallest_object(sm, scenes, proto) -> dict:
     card = next(o for o in table_iv() if o["grasp"] == "lateral")
     held = {t: trial(scenes, sm, card, t, proto["test_mass_g"], True, proto)["held"] for t in proto["thin_sizes_mm"]}
     ok = [t for t, h in held.items() if h]
-    return {"smallest_mm": min(ok) if ok else None, "by_thickness": held}
+    return {"smallest_mm": min(ok) if ok else None, "by_thickness": held,
+            "thumb_to_finger": lateral_gap(scenes["box"], card)}
 
 
 def max_mass(sm, scenes, obj, proto) -> dict:

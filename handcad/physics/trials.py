@@ -61,6 +61,12 @@ SERVO_DIGITS = {"index": ("index",), "middle": ("middle",), "ring_pinky": ("ring
                 "thumb_flexion": ("thumb",)}
 
 
+def servo_share(preset: dict, digits, servo: str) -> float:
+    """The share of its excursion a trial commands a servo to: 1 when it moves one of the grasp's digits, else
+    the grasps.toml preset's."""
+    return 1.0 if any(dg in digits for dg in SERVO_DIGITS[servo]) else float(preset[servo])
+
+
 class Driver:
     """The servo commands of one grasp over time: actuator controls from servo shares."""
 
@@ -78,7 +84,7 @@ class Driver:
         for servo, acts in sm.actuators.items():
             if servo == "thumb_abduction":
                 continue
-            share = 1.0 if any(dg in digits for dg in SERVO_DIGITS[servo]) else float(preset[servo])
+            share = servo_share(preset, digits, servo)
             exc = float(cal[servo]["excursion_mm"]) * MM if servo in cal else None
             turn = math.degrees(exc / (sm.hand.pulley_radius_mm[servo] * MM)) if exc else 60.0
             c = cal.get(servo) or {}
