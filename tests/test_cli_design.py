@@ -154,3 +154,20 @@ def test_make_parts_default_user_is_adult_not_login_name(tmp_path):
     assert "--user adult" in r.stdout
     r = subprocess.run(["make", "-n", "parts", "USER=child"], cwd=ROOT, capture_output=True, text=True)
     assert "--user child" in r.stdout and "out/child" in r.stdout
+
+
+def test_an_export_refusing_a_layout_judged_design_says_what_to_do():
+    """``handcad optimize`` judges the GA's members by the parts layout only; when the export's checks then refuse
+    its design (small_adult seed 0 today: 11 checks), the refusal says which commands take the next member."""
+    from handcad.cli.parts import layout_judged_hint
+    from handcad.design import schema as D
+    from handcad.export.buildable import export_accept
+    from handcad.optimize.run import judge_of
+    from handcad.parts.buildable import refusal
+    paper = D.paper_design()
+    assert layout_judged_hint(paper, "paper") is None                     # no optimizer record: nothing to add
+    by_layout = paper.with_(optimizer={"buildable": {"checked_by": judge_of(refusal), "rank": 0, "refused": []}})
+    hint = layout_judged_hint(by_layout, "mine.json")
+    assert hint.startswith("handcad: note: mine.json") and "handcad batch" in hint and "make parts" in hint
+    by_export = paper.with_(optimizer={"buildable": {"checked_by": judge_of(export_accept(None)), "rank": 2}})
+    assert layout_judged_hint(by_export, "mine.json") is None            # the export's checks already judged it

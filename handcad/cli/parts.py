@@ -85,7 +85,29 @@ def cmd_export(args) -> int:
     design = design_arg(args.params)
     if args.side is not None:
         design = design.with_(side=args.side)
-    return export_and_report(design, args.out, force=args.force, slice=args.slice, quiet=args.quiet)
+    from handcad.check.report import ChecksFailed
+    try:
+        return export_and_report(design, args.out, force=args.force, slice=args.slice, quiet=args.quiet)
+    except ChecksFailed:
+        hint = layout_judged_hint(design, args.params)
+        if hint:
+            print(hint, file=sys.stderr)
+        raise
+
+
+def layout_judged_hint(design, source) -> str | None:
+    """What to do when the export refuses a design that only the parts layout judged (``handcad optimize``
+    writes those: ``optimizer.buildable.checked_by`` is :func:`handcad.parts.buildable.refusal`'s name); None for
+    any other design (the paper's, one the export's checks already judged)."""
+    from handcad.optimize.run import judge_of
+    from handcad.parts.buildable import refusal
+    b = (design.optimizer or {}).get("buildable") or {}
+    if b.get("checked_by") != judge_of(refusal):
+        return None
+    return (f"handcad: note: {source} is the GA's best member the parts layout takes (handcad optimize judges by "
+            "the layout only, optimizer.buildable); handcad parts --user NAME, make parts, or handcad batch with this "
+            "hand as one row also let the export's checks judge, and publish the GA's next best member whose set "
+            "passes")
 
 
 def print_open_gaps(checks: dict) -> None:
