@@ -170,29 +170,20 @@ LATERAL_STEP_DEG = 1.0      # the thumb's flexion scan in lateral_gap
 LATERAL_REACH_MM = 50.0     # distances beyond this are reported as this
 
 
-def preset_share(preset: dict, digits, digit: str) -> float:
-    """The share of its servo's excursion a trial commands a digit to (:func:`handcad.physics.trials.servo_share`)."""
-    from handcad.physics.trials import SERVO_DIGITS, servo_share
-    return servo_share(preset, digits, next(k for k, dgs in SERVO_DIGITS.items() if digit in dgs))
-
-
 def lateral_gap(scene, obj: dict) -> dict:
     """How close the thumb comes to the curled finger of a lateral (key) grasp: the finger (the grasp's first,
     else the index) at the preset's share, the thumb at its abduction flexing over its range in LATERAL_STEP_DEG
     steps; the least distance between the hulls of its links and the finger's (mm, negative: the thumb's path runs
     into the finger, which then stops it). A card thinner than a positive gap is never squeezed between them."""
-    import math
-
     import mujoco
 
     from handcad.core import templates
+    from handcad.physics.trials import abduction_qpos, digit_share
     m, hand = scene.m, scene.sm.hand
     finger = next((f for f in obj["digits"] if f != "thumb"), "index")
-    share = preset_share(templates.load("grasps")["preset"][obj["grasp"]], obj["digits"], finger)
+    share = digit_share(templates.load("grasps")["preset"][obj["grasp"]], obj["digits"], finger)
     d = mujoco.MjData(m)
-    lo_a, hi_a = hand.design.joint_ranges.thumb_abduction      # the abduction as the trial's driver sets it
-    abduction = F.preset_abduction(hand, obj["grasp"]) - 0.5 * (lo_a + hi_a)
-    d.qpos[m.joint("thumb_abduction").qposadr[0]] = math.radians(abduction)
+    d.qpos[m.joint("thumb_abduction").qposadr[0]] = abduction_qpos(hand, obj["grasp"])   # as the trial's driver
     for name, v in zip((f"{finger}_base", f"{finger}_distal"), F.pose_at(F.free_path(hand, hand.digits[finger]), share)):
         d.qpos[m.joint(name).qposadr[0]] = v      # the finger where its free path (PRB statics) puts it at that share
     names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, k) or "" for k in range(m.ngeom)]

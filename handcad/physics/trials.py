@@ -16,7 +16,7 @@ import numpy as np
 
 from handcad.control import motion as MOTION
 from handcad.core import templates
-from handcad.physics.force import GRASP_KIND
+from handcad.physics.force import GRASP_KIND, preset_abduction
 from handcad.physics.mjcf import MM
 
 class Diverged(RuntimeError):
@@ -67,6 +67,17 @@ def servo_share(preset: dict, digits, servo: str) -> float:
     return 1.0 if any(dg in digits for dg in SERVO_DIGITS[servo]) else float(preset[servo])
 
 
+def digit_share(preset: dict, digits, digit: str) -> float:
+    """:func:`servo_share` of the servo that moves ``digit``."""
+    return servo_share(preset, digits, next(k for k, dgs in SERVO_DIGITS.items() if digit in dgs))
+
+
+def abduction_qpos(hand, grasp: str) -> float:
+    """The thumb abduction joint's position (rad; its zero is the middle of the range) at a grasps.toml preset."""
+    lo, hi = hand.design.joint_ranges.thumb_abduction
+    return math.radians(preset_abduction(hand, grasp) - 0.5 * (lo + hi))
+
+
 class Driver:
     """The servo commands of one grasp over time: actuator controls from servo shares."""
 
@@ -97,9 +108,7 @@ class Driver:
                 k = m.actuator(a["actuator"]).id
                 self.rows.append((k, float(d0.actuator_length[k]), exc, share, start, share * turn, speed, accel))
         self.end_s = max((r[4] + MOTION.move_time_s(r[5], r[6], r[7]) for r in self.rows), default=0.0)
-        lo, hi = sm.hand.design.joint_ranges.thumb_abduction
-        frac = float(preset["thumb_abduction"])
-        self.abduction = math.radians((hi - frac * (hi - lo)) - 0.5 * (lo + hi))
+        self.abduction = abduction_qpos(sm.hand, grasp)
         self.ab_act = m.actuator("a_thumb_abduction").id
         self.power = GRASP_KIND.get(grasp) == "power"
         self.ab_q = m.joint("thumb_abduction").qposadr[0]
