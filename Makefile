@@ -28,7 +28,7 @@ help: ## list the targets
 $(STAMP): pyproject.toml constraints.txt
 	@if command -v uv >/dev/null 2>&1 || python3 -m pip install -q uv >/dev/null 2>&1; then \
 	  UV="$$(command -v uv || echo python3 -m uv)"; \
-	  $$UV venv -q --allow-existing $(VENV) && $$UV pip install -q --python $(PY) -c constraints.txt -e '.[test]'; \
+	  $$UV venv -q --allow-existing $(VENV) && $$UV pip install -q --compile-bytecode --python $(PY) -c constraints.txt -e '.[test]'; \
 	else \
 	  python3 -m venv $(VENV) && $(PY) -m pip install -q -c constraints.txt -e '.[test]'; \
 	fi
@@ -42,7 +42,7 @@ OUTDIR := out/$(PROFILE)$(if $(filter left,$(SIDE)),_left,)
 parts: $(STAMP) ## optimize (or reuse) and export the part set: make parts [USER=child] [SIDE=left] [REDO=1] [SLICE=1]
 	$(PY) -m handcad parts --user $(PROFILE) --seed $(SEED) $(if $(SIDE),--side $(SIDE),) $(if $(filter 1,$(REDO)),--redo,) $(if $(filter 1,$(SLICE)),--slice,) --out $(OUTDIR)
 
-test: $(STAMP) ## run the test suite on every core (pytest-xdist; about 13 minutes on a 2-core machine, the venv included)
+test: $(STAMP) ## run the test suite on every core (pytest-xdist; about 11 minutes on a 2-core machine, the venv included)
 	$(PY) -m pytest -q -n auto --dist worksteal
 
 bench: $(STAMP) ## run the benchmarks and print their figures

@@ -126,3 +126,31 @@ def assembly_set(tmp_path_factory):
     out = tmp_path_factory.mktemp("assembly") / "set"
     manifest, asm = FA.export(out)
     return out, manifest, asm
+
+
+def _built(design):
+    """``(design, {name: Part}, seconds)``: the design's parts built once (read-only for the tests)."""
+    import time
+    from handcad.parts import build_parts
+    t = time.perf_counter()
+    parts = {p.name: p for p in build_parts(design)}
+    return design, parts, time.perf_counter() - t
+
+
+@pytest.fixture(scope="session")
+def paper_parts():
+    """The paper design's parts, built once per worker: (design, {name: Part}, seconds)."""
+    from handcad.design import schema as D
+    return _built(D.paper_design())
+
+
+@pytest.fixture(scope="session")
+def adult_parts(adult_design):
+    """The optimized adult design's parts (``adult_design``), built once per worker."""
+    return _built(adult_design)
+
+
+@pytest.fixture(scope="session")
+def child_parts(child_optimized):
+    """The optimized child design's parts (``child_optimized``), built once per worker."""
+    return _built(child_optimized)

@@ -57,11 +57,12 @@ def _summary(folder):
 @pytest.mark.slow
 @pytest.mark.long
 def test_three_rows_one_invalid(tmp_path):
-    """Two rows the current geometry builds (the adult profile's size) and one outside the range."""
+    """Two rows the current geometry builds (the adult profile's size) and one outside the range, at the quick
+    budget (0.3: the rows' optimizations are not what is tested; the README's batch runs the full budget)."""
     hands = _csv(tmp_path / "hands.csv", "name,hand_length_mm,hand_breadth_mm,seed\n"
                  "anna,189,84,0\nbad,189,60,0\nben,189,84,0\n")
     out = tmp_path / "clinic"
-    r = run("batch", hands, "--out", out, "--workers", 2, timeout=900)
+    r = run("batch", hands, "--out", out, "--workers", 2, "--budget-scale", 0.3, timeout=900)
     assert r.returncode == 1, r.stderr
     assert "Traceback" not in r.stderr
     rows = _summary(out)
@@ -77,13 +78,13 @@ def test_three_rows_one_invalid(tmp_path):
         assert c.returncode == 0, c.stdout[-3000:] + c.stderr
     assert (out / "anna" / "opt.json").read_bytes() == (out / "ben" / "opt.json").read_bytes().replace(b'"ben"', b'"anna"')
     # a re-run skips the complete rows (no worker is started) and still reports the invalid one
-    again = run("batch", hands, "--out", out)
+    again = run("batch", hands, "--out", out, "--budget-scale", 0.3)
     assert again.returncode == 1 and again.seconds < 60
     assert [x["status"] for x in _summary(out)] == ["skipped", "failed", "skipped"]
     assert [x["J"] for x in _summary(out)] == [x["J"] for x in rows]
     # other inputs, or a damaged folder: the row is not complete (it would be made again)
     from handcad.batch.task import complete
-    inputs = read_rows(hands)[0].inputs
+    inputs = read_rows(hands, 0.3)[0].inputs
     assert complete(out / "anna", inputs) is not None
     assert complete(out / "anna", {**inputs, "seed": 1}) is None
     assert complete(out / "anna", {**inputs, "budget_scale": 0.5}) is None

@@ -20,7 +20,6 @@ from handcad.check.part import components  # noqa: E402
 from handcad.check.report import ChecksFailed  # noqa: E402
 from handcad.check.run import check_folder  # noqa: E402
 from handcad.core import mesh as M  # noqa: E402
-from handcad.export import folder as X  # noqa: E402
 from handcad.export.assemblies import STEP_TIMESTAMP  # noqa: E402
 from handcad.export.outline import kerf_offset  # noqa: E402
 from handcad.parts.tessellate import tessellate  # noqa: E402
@@ -241,12 +240,11 @@ def test_bad_parts_are_input_errors(tmp_path):
     assert not (tmp_path / "s").exists()
 
 
-def test_real_paper_design_exports_and_rechecks(tmp_path):
-    """The parts layer's real hand: every file hashed, every check family reported, re-check agrees."""
-    pytest.importorskip("handcad.parts.assembly")
-    from handcad.design import schema as D
-    out = tmp_path / "paper"
-    man = X.export_set(D.paper_design(), out, force=True)
+def test_real_paper_design_exports_and_rechecks(paper_set):
+    """The parts layer's real hand (the session's export of the paper design): every file hashed, every check
+    family reported, re-check agrees."""
+    out = paper_set
+    man = json.loads((out / "manifest.json").read_text())
     assert (out / "hand.step").exists() and (out / "hand.glb").exists()
     assert all(sha(out / rel) == info["sha256"] for rel, info in man["files"].items())
     names = {c["name"] for c in man["checks"]["checks"]}

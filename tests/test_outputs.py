@@ -133,13 +133,13 @@ def test_every_preset_present_and_inside_the_calibrated_range(paper_set):
             assert s.lo_us <= s.pulse(frac) <= s.hi_us
 
 
-def test_changing_a_link_length_changes_the_calibration():
+def test_changing_a_link_length_changes_the_calibration(paper_parts):
     from handcad.core.catalogue import load_hardware
     from handcad.parts import build_parts
-    d = D.paper_design()
+    d, parts, _ = paper_parts                         # the session's build of the paper design
     longer = d.with_(fingers={**d.fingers, "index": D.FingerLinks(d.fingers["index"].l1 + 6.0, d.fingers["index"].l2)})
     hw = load_hardware()
-    a, b = CAL.build(d, build_parts(d), hw), CAL.build(longer, build_parts(longer), hw)
+    a, b = CAL.build(d, list(parts.values()), hw), CAL.build(longer, build_parts(longer), hw)
     assert a != b
     ta, tb = (x["servos"]["index"]["tendon"]["index"]["routed_length_mm"] for x in (a, b))
     assert tb == pytest.approx(ta + 6.0, abs=0.5)        # the tendon runs along the longer link

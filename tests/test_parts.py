@@ -38,10 +38,10 @@ def child_design():
 
 
 @pytest.fixture(scope="module")
-def adult():
-    d = dz.paper_design()
-    parts = build_parts(d)
-    return d, {p.name: p for p in parts}
+def adult(paper_parts):
+    """The paper design (adult-sized), built once for the session (conftest.py)."""
+    d, parts, _ = paper_parts
+    return d, parts
 
 
 @pytest.fixture(scope="module")
@@ -308,7 +308,7 @@ def test_optimized_child_thumb_link1_has_no_feather_edges(child_optimized):
 # --- every tendon has an open straight path through the palm pieces ------------------
 
 @pytest.mark.parametrize("which", ["paper", "adult", "child"])
-def test_cable_paths_open(which, adult_design, child_optimized):
+def test_cable_paths_open(which, request):
     """Each cable's straight runs (pulley groove -> floor hole -> guide tube -> palm cavity -> lid channel in
     the wrist-bay layout, pulley -> lid channel in the palm layout, the thumb cable on to its entry on the
     metacarpal) meet no part at all: palm pieces, wrist bay, mounts, servo bodies, pulleys, the thumb hub and
@@ -319,9 +319,7 @@ def test_cable_paths_open(which, adult_design, child_optimized):
     from handcad.core.partset import ENTRY_MIN_ANGLE_DEG
     from handcad.parts.tessellate import tessellate
 
-    d = {"paper": dz.paper_design, "adult": lambda: adult_design,
-         "child": lambda: child_optimized}[which]()
-    parts = {p.name: p for p in build_parts(d)}
+    d, parts, _ = request.getfixturevalue(f"{which}_parts")
     pl = parts["palm_lower"]
     assert pl.meta["layout"] == "palm" or which != "paper"
     # the fingers' links and strips lie beyond the lid: every part from the palm's top down is tested

@@ -1,7 +1,8 @@
 """Whole-motion clearance, fasteners counted from the CAD, contact gaps, and every optimized profile builds.
 
 Designs: the paper's, the optimized adult and child (``handcad.optimize.run.optimize(..., seed=0)``) and, for the
-build test, every profile at the paper's budgets. Each design is built once (module fixtures).
+build test, every profile at the paper's budgets. Each design is built once (the session's
+``paper_parts``, ``adult_parts``, ``child_parts`` in conftest.py; the other profiles in a module fixture).
 """
 from __future__ import annotations
 
@@ -16,7 +17,6 @@ from handcad.check.mating import contact_checks
 from handcad.check.model import Model, PartGeom
 from handcad.check.motion import motion_checks
 from handcad.core.catalogue import load_hardware, printer_profile
-from handcad.design import schema as dz
 from handcad.parts import assembly as A
 from handcad.parts import build_parts
 from handcad.parts.tessellate import tessellate
@@ -33,28 +33,31 @@ def _build(d):
 
 
 @pytest.fixture(scope="module")
-def paper():
-    return _build(dz.paper_design())
+def paper(paper_parts):
+    return paper_parts
 
 
 @pytest.fixture(scope="module")
-def opt_adult(adult_design):
-    return _build(adult_design)
+def opt_adult(adult_parts):
+    return adult_parts
 
 
 @pytest.fixture(scope="module")
-def opt_child(child_optimized):
-    return _build(child_optimized)
+def opt_child(child_parts):
+    return child_parts
 
 
 @pytest.fixture(scope="module")
-def profile_builds(profile_designs):
+def profile_builds(profile_designs, request):
     """Every profile as `make parts USER=<name>` optimizes it, built once: {name: (design, parts | exception,
     seconds)}. (Not the quick budget: some of those designs leave a cable no clear route through the
     wrist bay, and the build then refuses them with an InputError naming the cable holes.)"""
     out = {}
     for name in PROFILES:
         d = profile_designs[name]
+        if name in ("adult", "child"):       # the session's builds of the same designs (conftest)
+            out[name] = request.getfixturevalue(f"{name}_parts")
+            continue
         try:
             out[name] = _build(d)
         except Exception as e:   # reported by the test, per profile
