@@ -52,8 +52,8 @@ def test_an_unassisted_cylinder_stands_on_a_table_while_the_hand_closes(paper_se
     sc.set_object(SIM._dims(obj, 70.0), 50.0)
     sc.set_pose(c, R)
     T.close(sc, T.Driver(sc, obj["grasp"], obj["digits"]), False, proto)          # no gravity, no table
-    ok, moved = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"]), SIM._gravity(n, proto, sm.side), proto)
-    assert not ok and moved > proto["tolerance_mm"]
+    h = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"]), SIM._gravity(n, proto, sm.side), proto)
+    assert not h.held and h.moved_mm > proto["tolerance_mm"]
 
 
 def test_left_hand_is_the_mirror_image(paper_set):
@@ -80,10 +80,42 @@ def test_simulate_short_protocol_writes_performance(paper_set, tmp_path):
     fo = doc["simulation"]["flexion_order"]
     assert set(fo) == {"index", "middle", "ring", "pinky"}
     assert all(v["proximal_first"] for v in fo.values()), fo      # Fig. 7e
-    assert doc["simulation"]["holding"][0]["object"] == "box_96.3_large"
+    row = doc["simulation"]["holding"][0]
+    assert row["object"] == "box_96.3_large" and row["settle_mm"] >= 0.0 and "thumb" in row["touching"]
     assert (folder / "sim" / "hand.xml").is_file()
     man = json.loads((folder / "manifest.json").read_text())
     assert check_files(folder, man).ok                        # handcad check's hashes still hold
+
+
+def test_a_hold_reports_how_far_the_object_slid_when_let_go_and_what_touched_it(paper_set):
+    """T.hold measures the slide between let-go and gravity (``settle_mm``) and what touched the object when
+    gravity came on. Closed on, the large box is touched by the thumb and the fingers; the broken input, an
+    object out of reach drifting at 20 mm/s, slides 20 mm/s x settle_s with nothing touching it, and falls."""
+    import mujoco
+    import numpy as np
+    from handcad.physics import model as PM
+    from handcad.physics import simulate as SIM
+    from handcad.physics import trials as T
+    from handcad.physics.predict import table_iv
+    from handcad.physics.scene import Scene, placement
+    sm = PM.build(paper_set)
+    sc, proto = Scene(sm, "box"), SIM.protocol(True)
+    obj = next(o for o in table_iv() if o["name"] == "box_96.3_large")
+    c, R, n = placement(sm.hand, obj, obj["size_mm"])
+    sc.set_object(SIM._dims(obj, obj["size_mm"]), 50.0)
+    sc.set_pose(c, R)
+    drv = T.Driver(sc, obj["grasp"], obj["digits"])
+    T.close(sc, drv, True, proto)
+    g = SIM._gravity(n, proto, sm.side)
+    h = T.hold(sc, drv, g, proto)
+    assert "thumb" in h.touching and len({"index", "middle", "ring", "pinky"} & set(h.touching)) >= 2, h
+    mujoco.mj_resetData(sc.m, sc.d)
+    sc.set_pose([0.0, -400.0, 0.0], np.eye(3))
+    drv.start(sc.d)
+    sc.d.qvel[sc.vadr:sc.vadr + 3] = [0.02, 0.0, 0.0]
+    mujoco.mj_forward(sc.m, sc.d)
+    h = T.hold(sc, drv, g, proto)
+    assert h.settle_mm == pytest.approx(20.0 * proto["settle_s"], rel=0.02) and h.touching == [] and not h.held
 
 
 def test_servo_and_pulley_change_the_simulated_grip(paper_set):

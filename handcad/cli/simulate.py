@@ -62,7 +62,9 @@ def report_lines(res) -> list[str]:
                    f"{gap['least_gap_mm']:.2f} mm clear at {gap['at_thumb_flexion_deg']:g} deg of flexion"
                    + (" (a thinner card is never squeezed)" if gap["least_gap_mm"] > 0 else " (the finger stops it)"))
     for h in res["holding"]:
-        out.append(f"holding {h['object']:16s} {h.get('held_mass_g')} g (paper {h['paper_weight_g']:g} g)"
+        how = (f"; slid {h['settle_mm']:.1f} mm when let go, held by {', '.join(h['touching']) or 'nothing'}"
+               if "settle_mm" in h else "")
+        out.append(f"holding {h['object']:16s} {h.get('held_mass_g')} g (paper {h['paper_weight_g']:g} g){how}"
                    + (" (the simulation diverged)" if h.get("diverged") else ""))
     for msg, n in res.get("mujoco_warnings", {}).items():
         out.append(f"MuJoCo warned {n}x: {msg}")

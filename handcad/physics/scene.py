@@ -51,6 +51,9 @@ class Scene:
         self.mirror = np.diag([-1.0, 1.0, 1.0]) if sm.side == "left" else np.eye(3)
         self.palm_geoms = {k for k in range(self.m.ngeom)
                            if (mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_GEOM, k) or "").startswith("g_palm")}
+        # the hand's geoms by what they belong to: "palm" or a digit (g_<digit>_<link>_<piece>, g_palm_<cell>)
+        self.geom_owner = {k: name.split("_")[1] for k in range(self.m.ngeom)
+                           if (name := mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_GEOM, k) or "").startswith("g_")}
 
     def set_object(self, dims_mm, mass_g: float) -> None:
         """Sizes: a cylinder (diameter, length), a box (size, depth, length); mass in g (uniform solid)."""
@@ -130,6 +133,18 @@ class Scene:
         finally:
             self.m.geom_margin[self.geom] = 0.0
         return out
+
+    def touching(self) -> list[str]:
+        """What of the hand touches the object now ("palm" and digit names, sorted): the contacts of the last
+        step, read as they are (no mj_forward: reading them does not change the run)."""
+        owners = set()
+        for k in range(self.d.ncon):
+            c = self.d.contact[k]
+            if self.geom in (c.geom1, c.geom2):
+                owner = self.geom_owner.get(int(c.geom1 if c.geom2 == self.geom else c.geom2))
+                if owner is not None:
+                    owners.add(owner)
+        return sorted(owners)
 
     def hand_contacts(self, margin_m: float = 0.0) -> float:
         """Least distance (m) from the object to the hand (negative: penetration), over current contacts."""

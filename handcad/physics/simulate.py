@@ -58,10 +58,11 @@ def trial(scenes, sm, obj, size, mass_g, assisted, proto) -> dict:
     g = _gravity(n, proto, sm.side)
     try:
         T.close(sc, T.Driver(sc, obj["grasp"], obj["digits"]), assisted, proto, g)
-        ok, moved = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"]), g, proto)
+        h = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"]), g, proto)
     except T.Diverged:
         return {"held": False, "diverged": True}         # not held: MuJoCo's reset would read as anything
-    return {"held": bool(ok), "moved_mm": float(min(moved, 1e4))}
+    return {"held": bool(h.held), "moved_mm": float(min(h.moved_mm, 1e4)), "settle_mm": float(min(h.settle_mm, 1e4)),
+            "touching": h.touching}
 
 
 def flexion_order(sm, scenes, proto) -> dict:
@@ -144,23 +145,30 @@ def max_mass(sm, scenes, obj, proto) -> dict:
         return {"object": obj["name"], "held_mass_g": None, "diverged": True}
     closed = T.get_state(sc)
     g = _gravity(n, proto, sm.side)
+    seen = {}                                    # mass -> its hold (the largest mass held reports its settle)
 
     def held(mass):
         T.set_state(sc, closed)
         sc.set_object(_dims(obj, size), mass)
         try:
-            return T.hold(sc, drv, g, proto)[0]
+            seen[mass] = T.hold(sc, drv, g, proto)
         except T.Diverged:
             return False
+        return seen[mass].held
+
+    def result(mass, **extra):
+        h = seen.get(mass)
+        how = {"settle_mm": float(min(h.settle_mm, 1e4)), "touching": h.touching} if h is not None else {}
+        return {"object": obj["name"], "held_mass_g": mass, **extra, **how}
     lo, hi = (float(v) for v in proto["mass_range_g"])
     if not held(lo):
         return {"object": obj["name"], "held_mass_g": None, "below_g": lo}
     if held(hi):
-        return {"object": obj["name"], "held_mass_g": hi, "at_least": True}
+        return result(hi, at_least=True)
     for _ in range(int(proto["mass_steps"])):
         mid = math.sqrt(lo * hi)
         lo, hi = (mid, hi) if held(mid) else (lo, mid)
-    return {"object": obj["name"], "held_mass_g": lo, "resolution_g": hi - lo}
+    return result(lo, resolution_g=hi - lo)
 
 
 def run(folder: Path, side: str | None = None, quick: bool = False, objects=None, hand=None) -> dict:

@@ -11,6 +11,7 @@ The grasp's digits are commanded to their calibrated closed end, the others to t
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -195,14 +196,29 @@ def clear_start(scene, clearance_mm: float, rounds: int = 12):
     return scene.d.qpos[q:q + 7].copy()
 
 
-def hold(scene, driver, gravity_dir, proto: dict) -> tuple[bool, float]:
-    """Let go, settle, gravity on, hold: (held, largest displacement mm)."""
+class Hold(NamedTuple):
+    """One hold's result. ``held``: the object stayed within the tolerance of where gravity found it for the
+    hold time; ``moved_mm``: its largest displacement from there. ``settle_mm``: how far it had moved while let
+    go without gravity (from where the hand closed on it to where gravity found it): an object the closed hand
+    does not squeeze between opposing digits moves there until it is wedged, so a large figure says the grasp
+    held it somewhere other than where it closed; ``touching``: what of the hand touched it when gravity came on
+    (:meth:`Scene.touching`)."""
+    held: bool
+    moved_mm: float
+    settle_mm: float
+    touching: list
+
+
+def hold(scene, driver, gravity_dir, proto: dict) -> Hold:
+    """Let go, settle, gravity on, hold."""
     m, d = scene.m, scene.d
     t0 = d.time
+    p_let = scene.object_pos()
     run_until(scene, driver, t0 + float(proto["settle_s"]))
     g = np.asarray(gravity_dir, float)
     m.opt.gravity[:] = 9.80665 * g / np.linalg.norm(g)
     p0 = scene.object_pos()
+    settle, touching = float(np.linalg.norm(p0 - p_let)) / MM, scene.touching()
     worst, tol = 0.0, float(proto["tolerance_mm"]) * MM
     t1 = d.time + float(proto["hold_s"])
     while d.time < t1:
@@ -212,7 +228,7 @@ def hold(scene, driver, gravity_dir, proto: dict) -> tuple[bool, float]:
         if worst > tol:
             break
     m.opt.gravity[:] = 0.0
-    return worst <= tol, worst / MM
+    return Hold(worst <= tol, worst / MM, settle, touching)
 
 
 def get_state(scene):
