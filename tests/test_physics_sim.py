@@ -33,9 +33,9 @@ def test_the_child_sets_fingers_bend_their_base_first_in_simulation(child_set):
 
 def test_an_unassisted_cylinder_stands_on_a_table_while_the_hand_closes(paper_set):
     """Unassisted, the object stands on a table under gravity while the hand closes (as one the hand picks up),
-    then the table goes and the hold is tested: the paper hand holds a 70 mm cylinder so. The broken input, the
-    same object floating free without gravity while the fingers close (last stop's protocol), is knocked out of
-    the hand by the first digit that touches it."""
+    then the table goes and the hold is tested: the paper hand holds a 50 mm cylinder so, where it closed on it
+    (it moves under 1 mm when let go). The broken input, the same object floating free without gravity while the
+    fingers close (an earlier protocol), is knocked out of the hand by the first digit that touches it."""
     from handcad.physics import model as PM
     from handcad.physics import simulate as SIM
     from handcad.physics import trials as T
@@ -44,16 +44,44 @@ def test_an_unassisted_cylinder_stands_on_a_table_while_the_hand_closes(paper_se
     sm = PM.build(paper_set)
     scenes = {s: Scene(sm, s) for s in ("cylinder", "box")}
     proto, obj = SIM.protocol(False), dict(table_iv()[0])
-    res = SIM.trial(scenes, sm, obj, 70.0, 50.0, False, proto)
+    res = SIM.trial(scenes, sm, obj, 50.0, 50.0, False, proto)
     sc = scenes["cylinder"]
-    assert res["held"], res
+    assert res["held"] and res["settle_mm"] < 1.0, res
     assert list(sc.m.geom_pos[sc.m.geom("table").id]) == [AWAY_M] * 3 and not sc.m.opt.gravity.any()
-    c, R, n = placement(sm.hand, obj, 70.0)
-    sc.set_object(SIM._dims(obj, 70.0), 50.0)
+    c, R, n = placement(sm.hand, obj, 50.0)
+    sc.set_object(SIM._dims(obj, 50.0), 50.0)
     sc.set_pose(c, R)
     T.close(sc, T.Driver(sc, obj["grasp"], obj["digits"]), False, proto)          # no gravity, no table
     h = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"]), SIM._gravity(n, proto, sm.side), proto)
     assert not h.held and h.moved_mm > proto["tolerance_mm"]
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_the_table_lies_square_to_gravity_under_the_object(paper_set, side):
+    """place_table turns the table square to gravity, its top face at the object's lowest point: the object
+    stands on it (distance 0), nothing cuts into it. The broken state, last stop's: MuJoCo kept the table's
+    compiled orientation (geom_sameframe: a geom compiled in its body's frame ignores a new geom_quat), so the
+    table lay along gravity and cut 42 mm into the middle of an 80 mm cylinder, which was shot off at 5 m/s."""
+    import mujoco
+    import numpy as np
+    from handcad.physics import model as PM
+    from handcad.physics import simulate as SIM
+    from handcad.physics.mjcf import MM
+    from handcad.physics.predict import table_iv
+    from handcad.physics.scene import Scene, placement
+    sm = PM.build(paper_set, side)
+    sc, proto, obj = Scene(sm, "cylinder"), SIM.protocol(True), dict(table_iv()[0])
+    for size in (80.0, 120.0):
+        c, R, n = placement(sm.hand, obj, size)
+        sc.set_object(SIM._dims(obj, size), 50.0)
+        sc.set_pose(c, R)
+        g = SIM._gravity(n, proto, sm.side)
+        sc.place_table(g)
+        k = sc.m.geom("table").id
+        normal = sc.d.geom_xmat[k].reshape(3, 3)[:, 2]
+        assert normal == pytest.approx(-g / np.linalg.norm(g), abs=1e-9)
+        assert abs(mujoco.mj_geomDistance(sc.m, sc.d, sc.geom, k, 0.01, None)) < 0.05 * MM
+        sc.remove_table()
 
 
 def test_left_hand_is_the_mirror_image(paper_set):

@@ -49,6 +49,9 @@ class Scene:
         self.qadr = self.m.joint("object").qposadr[0]
         self.vadr = self.m.joint("object").dofadr[0]
         self.mirror = np.diag([-1.0, 1.0, 1.0]) if sm.side == "left" else np.eye(3)
+        # the table is turned at run time (place_table): MuJoCo skips a geom's own rotation when it was compiled in
+        # its body's frame (geom_sameframe), and would keep the table lying in the world's x-y plane
+        self.m.geom_sameframe[self.m.geom("table").id] = int(mujoco.mjtSameFrame.mjSAMEFRAME_NONE)
         self.palm_geoms = {k for k in range(self.m.ngeom)
                            if (mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_GEOM, k) or "").startswith("g_palm")}
         # the hand's geoms by what they belong to: "palm" or a digit (g_<digit>_<link>_<piece>, g_palm_<cell>)
