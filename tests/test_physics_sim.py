@@ -31,29 +31,34 @@ def test_the_child_sets_fingers_bend_their_base_first_in_simulation(child_set):
     assert all(v["proximal_first"] and v["proximal_half_s"] < v["distal_tenth_s"] for v in fo.values()), fo
 
 
-def test_an_unassisted_cylinder_stands_on_a_table_while_the_hand_closes(paper_set):
+def test_an_unassisted_cylinder_stands_on_a_table_while_the_hand_closes(paper_set, monkeypatch):
     """Unassisted, the object stands on a table under gravity while the hand closes (as one the hand picks up),
-    then the table goes and the hold is tested: the paper hand holds a 50 mm cylinder so, where it closed on it
-    (it moves under 1 mm when let go). The broken input, the same object floating free without gravity while the
-    fingers close (an earlier protocol), is knocked out of the hand by the first digit that touches it."""
+    then the table goes and the hold is tested: the paper hand holds a 70 mm cylinder so, where it closed on it
+    (it moves under 1 mm when let go). The thumb is placed at its preset first and closes on with the fingers
+    0.5 s later (the paper's sequencing). The broken input, the thumb closing all the way alone first (this
+    stop's earlier sequencing, here a preset of 1), knocks the cylinder off the table before the fingers come."""
+    from handcad.core import templates
     from handcad.physics import model as PM
     from handcad.physics import simulate as SIM
-    from handcad.physics import trials as T
     from handcad.physics.predict import table_iv
-    from handcad.physics.scene import AWAY_M, Scene, placement
+    from handcad.physics.scene import AWAY_M, Scene
     sm = PM.build(paper_set)
     scenes = {s: Scene(sm, s) for s in ("cylinder", "box")}
     proto, obj = SIM.protocol(False), dict(table_iv()[0])
-    res = SIM.trial(scenes, sm, obj, 50.0, 50.0, False, proto)
+    res = SIM.trial(scenes, sm, obj, 70.0, 50.0, False, proto)
     sc = scenes["cylinder"]
-    assert res["held"] and res["settle_mm"] < 1.0, res
+    assert res["held"] and res["settle_mm"] < 1.0 and "thumb" in res["touching"], res
     assert list(sc.m.geom_pos[sc.m.geom("table").id]) == [AWAY_M] * 3 and not sc.m.opt.gravity.any()
-    c, R, n = placement(sm.hand, obj, 50.0)
-    sc.set_object(SIM._dims(obj, 50.0), 50.0)
-    sc.set_pose(c, R)
-    T.close(sc, T.Driver(sc, obj["grasp"], obj["digits"]), False, proto)          # no gravity, no table
-    h = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"]), SIM._gravity(n, proto, sm.side), proto)
-    assert not h.held and h.moved_mm > proto["tolerance_mm"]
+    load = templates.load
+
+    def thumb_all_the_way_first(name):
+        t = load(name)
+        if name == "grasps":
+            t = {**t, "preset": {**t["preset"], obj["grasp"]: {**t["preset"][obj["grasp"]], "thumb_flexion": 1.0}}}
+        return t
+    monkeypatch.setattr(templates, "load", thumb_all_the_way_first)
+    res = SIM.trial(scenes, sm, obj, 70.0, 50.0, False, proto)
+    assert not res["held"] and res["settle_mm"] > 100.0, res
 
 
 @pytest.mark.parametrize("side", ["right", "left"])

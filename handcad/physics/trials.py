@@ -4,9 +4,13 @@ when it stays within the protocol's tolerance of where gravity found it for the 
 
 Servos move as the Maestro moves them (:mod:`handcad.control.motion`): at most their speed (the datasheet's at
 the supply voltage, and the calibration's commanded speed limit), ramping up and down at the calibration's
-acceleration limit; the thumb first, the fingers ``thumb_lead_s`` later (grasps.toml), as the servo driver does.
+acceleration limit. The grasp's digits are commanded to their calibrated closed end (a position servo
+squeezing what it meets), the others to the grasps.toml preset's share. The sequencing is the paper's
+(Sec. IV.C) and the servo driver's: the thumb is placed first, at its preset's share, and the fingers close
+``thumb_lead_s`` later (grasps.toml); the thumb, when it is one of the grasp's digits, closes on onto the object
+with them. (Before, the thumb closed all the way alone for 0.5 s, and knocked every free-standing cylinder from
+60 mm up off the table before the fingers came.)
 The hand closes for the protocol's ``close_s`` or until the slowest move has ended, whichever is later.
-The grasp's digits are commanded to their calibrated closed end, the others to the preset's share.
 """
 from __future__ import annotations
 
@@ -92,7 +96,10 @@ class Driver:
         d0 = mujoco.MjData(m)
         mujoco.mj_forward(m, d0)
         cal = (sm.info.get("calibration") or {}).get("servos", {})
-        self.rows = []              # (actuator id, open length, excursion m, share, start s, turn deg, deg/s, deg/s^2)
+        lead = float(timing["thumb_lead_s"])
+        # per actuator: (id, open length, excursion m, stages); a stage: (start s, from share, to share, turn deg,
+        # deg/s, deg/s^2), in order, each starting when the one before has ended
+        self.rows = []
         for servo, acts in sm.actuators.items():
             if servo == "thumb_abduction":
                 continue
@@ -104,11 +111,21 @@ class Driver:
             limit = MOTION.speed_deg_s(c.get("speed_limit", 0), *pulses) if all(pulses) else None
             speed = min(sm.hand.servos[servo].speed_deg_s, cap, limit or cap)
             accel = MOTION.accel_deg_s2(c.get("accel_limit", 0), *pulses) if all(pulses) else None
-            start = 0.0 if servo == "thumb_flexion" else float(timing["thumb_lead_s"])
+            if servo != "thumb_flexion":
+                targets = [(lead, share)]
+            else:                                   # placed at its preset first; on with the fingers if it squeezes
+                placed = min(float(preset[servo]), share)
+                targets = [(0.0, placed)] + ([(lead, share)] if share > placed else [])
+            stages, t, at = [], 0.0, 0.0
+            for start, to in targets:
+                start = max(start, t)
+                stages.append((start, at, to, abs(to - at) * turn, speed, accel))
+                t, at = start + MOTION.move_time_s(abs(to - at) * turn, speed, accel), to
             for a in acts:
                 k = m.actuator(a["actuator"]).id
-                self.rows.append((k, float(d0.actuator_length[k]), exc, share, start, share * turn, speed, accel))
-        self.end_s = max((r[4] + MOTION.move_time_s(r[5], r[6], r[7]) for r in self.rows), default=0.0)
+                self.rows.append((k, float(d0.actuator_length[k]), exc, tuple(stages)))
+        self.end_s = max((st[0] + MOTION.move_time_s(st[3], st[4], st[5]) for r in self.rows for st in r[3]),
+                         default=0.0)
         self.abduction = abduction_qpos(sm.hand, grasp)
         self.ab_act = m.actuator("a_thumb_abduction").id
         self.power = GRASP_KIND.get(grasp) == "power"
@@ -120,9 +137,18 @@ class Driver:
         for k, L0, *_ in self.rows:
             d.ctrl[k] = L0
 
+    def share_at(self, stages, t: float) -> float:
+        """The share of its excursion a servo is at, t s after the close began."""
+        at = 0.0
+        for start, a, b, turn, speed, accel in stages:
+            if t < start:
+                break
+            at = a + MOTION.fraction_done(turn, speed, accel, t - start) * (b - a)
+        return at
+
     def apply(self, d, t: float) -> None:
-        for k, L0, exc, share, start, turn, speed, accel in self.rows:
-            d.ctrl[k] = L0 - MOTION.fraction_done(turn, speed, accel, t - start) * share * exc
+        for k, L0, exc, stages in self.rows:
+            d.ctrl[k] = L0 - self.share_at(stages, t) * exc
 
 
 def run_until(scene, driver, t_end: float, pin=None) -> None:
