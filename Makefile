@@ -42,7 +42,7 @@ OUTDIR := out/$(PROFILE)$(if $(filter left,$(SIDE)),_left,)
 parts: $(STAMP) ## optimize (or reuse) and export the part set: make parts [USER=child] [SIDE=left] [REDO=1] [SLICE=1]
 	$(PY) -m handcad parts --user $(PROFILE) --seed $(SEED) $(if $(SIDE),--side $(SIDE),) $(if $(filter 1,$(REDO)),--redo,) $(if $(filter 1,$(SLICE)),--slice,) --out $(OUTDIR)
 
-test: $(STAMP) ## run the test suite on every core (pytest-xdist; about 11 minutes on a 2-core machine, the venv included)
+test: $(STAMP) ## run the test suite on every core (pytest-xdist; about 10 minutes on a 2-core machine, the venv included)
 	$(PY) -m pytest -q -n auto --dist worksteal
 
 bench: $(STAMP) ## run the benchmarks and print their figures
