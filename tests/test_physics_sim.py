@@ -248,3 +248,32 @@ def test_the_lateral_presets_thumb_gap_to_the_curled_index_is_measured(paper_set
     monkeypatch.setattr(templates, "load", lambda name: grasps if name == "grasps" else load(name))
     crossed = lateral_gap(Scene(PM.build(paper_set, "right"), "box"), card)
     assert crossed["finger_share"] == 0.65 and crossed["least_gap_mm"] < -5.0, crossed
+
+
+def test_thumb_lead_sets_when_the_fingers_start(paper_set, tmp_path):
+    """``handcad simulate --thumb-lead S``: the Driver starts the fingers S after the thumb (default grasps.toml's
+    0.5 s, the servo driver's), the thumb is placed at its preset first and squeezes with the fingers; a value
+    outside 0..5 s is refused before any work, naming the option and the range."""
+    from clitools import one_error_line, run
+    from handcad.core import templates
+    from handcad.physics import model as PM
+    from handcad.physics import trials as T
+    from handcad.physics.scene import Scene
+    sc = Scene(PM.build(paper_set), "cylinder")
+    digits = ["index", "middle", "ring", "pinky", "thumb"]
+    default_lead = float(templates.load("grasps")["timing"]["thumb_lead_s"])
+    from handcad.control.motion import move_time_s
+    thumb = sc.m.actuator("a_thumb").id
+    for lead in (None, 0.0, 1.2):
+        drv = T.Driver(sc, "large_diameter", digits, None if lead is None else {"thumb_lead_s": lead})
+        want = default_lead if lead is None else lead
+        for k, _, _, stages in drv.rows:
+            if k == thumb:
+                assert stages[0][0] == 0.0 and stages[0][2] < 1.0 and stages[-1][2] == 1.0      # placed, then on
+                assert stages[-1][0] == pytest.approx(max(want, move_time_s(*stages[0][3:])))
+            else:
+                assert [st[0] for st in stages] == [want]
+    folder = tmp_path / "set"
+    for bad in ("-0.1", "6", "nan"):
+        one_error_line(run("simulate", folder, "--thumb-lead", bad), 2, "--thumb-lead", "<= 5 s")
+    assert not folder.exists()

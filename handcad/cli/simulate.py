@@ -1,4 +1,4 @@
-"""``handcad simulate DIR [--side left] [--quick] [--model-only]``: the paper's grasp experiments (Section IV.A)
+"""``handcad simulate DIR [--side left] [--quick] [--model-only] [--thumb-lead S]``: the paper's grasp experiments (Section IV.A)
 in simulation on the folder's MuJoCo model; results into DIR/performance.json. Imports nothing heavy at
 module level."""
 from __future__ import annotations
@@ -14,6 +14,11 @@ def register(subparsers) -> None:
     c.add_argument("--quick", action="store_true", help="the short protocol (make test's): fewer bisection steps")
     c.add_argument("--model-only", action="store_true", help="write sim/hand.xml and check it compiles, no trials")
     c.add_argument("--objects", default=None, help="comma-separated Table IV object names (default: all)")
+    from handcad.control.calibration_io import MAX_LEAD_S
+    from handcad.core.options import number
+    c.add_argument("--thumb-lead", type=number(0.0, MAX_LEAD_S, lo_open=False, unit="s"), default=None,
+                   metavar="S", help="how long the thumb leads the fingers when the hand closes (default: "
+                                     "grasps.toml's, the servo driver's 0.5 s; 0: thumb and fingers together)")
     c.set_defaults(func=cmd_simulate)
 
 
@@ -37,7 +42,7 @@ def cmd_simulate(args) -> int:
         print(f"wrote {path} in {time.perf_counter() - t0:.1f} s")
         return 0
     objects = args.objects.split(",") if args.objects else None
-    res, sm = SIM.run(folder, args.side, args.quick, objects)
+    res, sm = SIM.run(folder, args.side, args.quick, objects, thumb_lead_s=args.thumb_lead)
     SIM.write_results(folder, res, sm)
     for line in report_lines(res):
         print(line)

@@ -57,8 +57,8 @@ def trial(scenes, sm, obj, size, mass_g, assisted, proto) -> dict:
     sc.set_pose(c, R)
     g = _gravity(n, proto, sm.side)
     try:
-        T.close(sc, T.Driver(sc, obj["grasp"], obj["digits"]), assisted, proto, g)
-        h = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"]), g, proto)
+        T.close(sc, T.Driver(sc, obj["grasp"], obj["digits"], proto), assisted, proto, g)
+        h = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"], proto), g, proto)
     except T.Diverged:
         return {"held": False, "diverged": True}         # not held: MuJoCo's reset would read as anything
     return {"held": bool(h.held), "moved_mm": float(min(h.moved_mm, 1e4)), "settle_mm": float(min(h.settle_mm, 1e4)),
@@ -73,7 +73,7 @@ def flexion_order(sm, scenes, proto) -> dict:
     sc = scenes["cylinder"]
     sc.set_object([10.0, 10.0], 1.0)
     sc.set_pose([0.0, -400.0, 0.0], np.eye(3))                  # out of reach
-    drv = T.Driver(sc, "medium_wrap", ["index", "middle", "ring", "pinky"])
+    drv = T.Driver(sc, "medium_wrap", ["index", "middle", "ring", "pinky"], proto)
     m, d = sc.m, sc.d
     mujoco.mj_resetData(m, d)
     sc.set_pose([0.0, -400.0, 0.0], np.eye(3))
@@ -138,7 +138,7 @@ def max_mass(sm, scenes, obj, proto) -> dict:
     c, R, n = placement(sm.hand, obj, size)
     sc.set_object(_dims(obj, size), proto["test_mass_g"])
     sc.set_pose(c, R)
-    drv = T.Driver(sc, obj["grasp"], obj["digits"])
+    drv = T.Driver(sc, obj["grasp"], obj["digits"], proto)
     try:
         T.close(sc, drv, True, proto)
     except T.Diverged:
@@ -171,9 +171,13 @@ def max_mass(sm, scenes, obj, proto) -> dict:
     return result(lo, resolution_g=hi - lo)
 
 
-def run(folder: Path, side: str | None = None, quick: bool = False, objects=None, hand=None) -> dict:
-    """The whole protocol on one folder; the results (not yet written)."""
+def run(folder: Path, side: str | None = None, quick: bool = False, objects=None, hand=None,
+        thumb_lead_s: float | None = None) -> dict:
+    """The whole protocol on one folder; the results (not yet written). ``thumb_lead_s``: how long the thumb
+    leads the fingers when the hand closes, instead of grasps.toml's (the protocol in the results records it)."""
     proto = protocol(quick)
+    proto["thumb_lead_s"] = float(templates.load("grasps")["timing"]["thumb_lead_s"] if thumb_lead_s is None
+                                  else thumb_lead_s)
     sm = PM.build(folder, side, hand)
     with T.Warnings() as warned:                 # MuJoCo's own warnings: counted here, not MUJOCO_LOG.TXT in the cwd
         scenes = {s: Scene(sm, s) for s in ("cylinder", "box")}
@@ -231,7 +235,7 @@ def squeeze_force_n(folder: Path, obj_name: str = "box_96.3_large", hand=None, s
     c, R, _ = placement(sm.hand, obj, float(obj["size_mm"]))
     sc.set_object(_dims(obj, float(obj["size_mm"])), proto["test_mass_g"])
     sc.set_pose(c, R)
-    driver = T.Driver(sc, obj["grasp"], obj["digits"])
+    driver = T.Driver(sc, obj["grasp"], obj["digits"], proto)
     T.close(sc, driver, True, proto)
     # the mean over a window after the close (the object held still): one step's sum jumps as contacts come
     # and go, and did not order a weaker servo below a stronger one

@@ -86,7 +86,8 @@ def abduction_qpos(hand, grasp: str) -> float:
 class Driver:
     """The servo commands of one grasp over time: actuator controls from servo shares."""
 
-    def __init__(self, scene, grasp: str, digits):
+    def __init__(self, scene, grasp: str, digits, proto: dict | None = None):
+        """``proto``: a protocol whose ``thumb_lead_s`` (if it has one) replaces grasps.toml's."""
         import mujoco
         sm, m = scene.sm, scene.m
         self.scene = scene
@@ -96,7 +97,7 @@ class Driver:
         d0 = mujoco.MjData(m)
         mujoco.mj_forward(m, d0)
         cal = (sm.info.get("calibration") or {}).get("servos", {})
-        lead = float(timing["thumb_lead_s"])
+        lead = float((proto or {}).get("thumb_lead_s", timing["thumb_lead_s"]))
         # per actuator: (id, open length, excursion m, stages); a stage: (start s, from share, to share, turn deg,
         # deg/s, deg/s^2), in order, each starting when the one before has ended
         self.rows = []
