@@ -52,11 +52,10 @@ class Scene:
         # the table is turned at run time (place_table): MuJoCo skips a geom's own rotation when it was compiled in
         # its body's frame (geom_sameframe), and would keep the table lying in the world's x-y plane
         self.m.geom_sameframe[self.m.geom("table").id] = int(mujoco.mjtSameFrame.mjSAMEFRAME_NONE)
-        self.palm_geoms = {k for k in range(self.m.ngeom)
-                           if (mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_GEOM, k) or "").startswith("g_palm")}
         # the hand's geoms by what they belong to: "palm" or a digit (g_<digit>_<link>_<piece>, g_palm_<cell>)
         self.geom_owner = {k: name.split("_")[1] for k in range(self.m.ngeom)
                            if (name := mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_GEOM, k) or "").startswith("g_")}
+        self.palm_geoms = {k for k, owner in self.geom_owner.items() if owner == "palm"}
 
     def set_object(self, dims_mm, mass_g: float) -> None:
         """Sizes: a cylinder (diameter, length), a box (size, depth, length); mass in g (uniform solid)."""

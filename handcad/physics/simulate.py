@@ -61,8 +61,12 @@ def trial(scenes, sm, obj, size, mass_g, assisted, proto) -> dict:
         h = T.hold(sc, T.Driver(sc, obj["grasp"], obj["digits"], proto), g, proto)
     except T.Diverged:
         return {"held": False, "diverged": True}         # not held: MuJoCo's reset would read as anything
-    return {"held": bool(h.held), "moved_mm": float(min(h.moved_mm, 1e4)), "settle_mm": float(min(h.settle_mm, 1e4)),
-            "touching": h.touching}
+    return {"held": bool(h.held), "moved_mm": float(min(h.moved_mm, 1e4)), **_where(h)}
+
+
+def _where(h) -> dict:
+    """Where a hold found the object: how far it slid when let go (mm, capped) and what touched it."""
+    return {"settle_mm": float(min(h.settle_mm, 1e4)), "touching": h.touching}
 
 
 def flexion_order(sm, scenes, proto) -> dict:
@@ -158,8 +162,7 @@ def max_mass(sm, scenes, obj, proto) -> dict:
 
     def result(mass, **extra):
         h = seen.get(mass)
-        how = {"settle_mm": float(min(h.settle_mm, 1e4)), "touching": h.touching} if h is not None else {}
-        return {"object": obj["name"], "held_mass_g": mass, **extra, **how}
+        return {"object": obj["name"], "held_mass_g": mass, **extra, **(_where(h) if h is not None else {})}
     lo, hi = (float(v) for v in proto["mass_range_g"])
     if not held(lo):
         return {"object": obj["name"], "held_mass_g": None, "below_g": lo}

@@ -100,7 +100,7 @@ class Driver:
         lead = float((proto or {}).get("thumb_lead_s", timing["thumb_lead_s"]))
         # per actuator: (id, open length, excursion m, stages); a stage: (start s, from share, to share, turn deg,
         # deg/s, deg/s^2), in order, each starting when the one before has ended
-        self.rows = []
+        self.rows, ends = [], [0.0]
         for servo, acts in sm.actuators.items():
             if servo == "thumb_abduction":
                 continue
@@ -122,11 +122,11 @@ class Driver:
                 start = max(start, t)
                 stages.append((start, at, to, abs(to - at) * turn, speed, accel))
                 t, at = start + MOTION.move_time_s(abs(to - at) * turn, speed, accel), to
+            ends.append(t)                          # the last stage's end
             for a in acts:
                 k = m.actuator(a["actuator"]).id
                 self.rows.append((k, float(d0.actuator_length[k]), exc, tuple(stages)))
-        self.end_s = max((st[0] + MOTION.move_time_s(st[3], st[4], st[5]) for r in self.rows for st in r[3]),
-                         default=0.0)
+        self.end_s = max(ends)
         self.abduction = abduction_qpos(sm.hand, grasp)
         self.ab_act = m.actuator("a_thumb_abduction").id
         self.power = GRASP_KIND.get(grasp) == "power"
