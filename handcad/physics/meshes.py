@@ -23,17 +23,15 @@ def _hull(mesh):
 
 
 def _split(mesh, planes):
-    """Pieces of a mesh on each side of the recorded split planes [(point, normal), ...]."""
-    pieces = [mesh]
+    """Pieces of a mesh on each side of the recorded split planes [(point, normal), ...] (manifold3d's
+    split_by_plane: trimesh's capped slice needs networkx)."""
+    from handcad.core.mesh import from_manifold, to_manifold
+    pieces = [to_manifold(mesh)]
     for point, normal in planes:
-        nxt = []
-        for m in pieces:
-            for sgn in (1.0, -1.0):
-                part = m.slice_plane(np.asarray(point, float), sgn * np.asarray(normal, float), cap=True)
-                if part is not None and len(part.faces):
-                    nxt.append(part)
-        pieces = nxt
-    return pieces
+        n = np.asarray(normal, float) / np.linalg.norm(normal)
+        offset = float(n @ np.asarray(point, float))
+        pieces = [h for m in pieces for h in m.split_by_plane(tuple(float(v) for v in n), offset) if not h.is_empty()]
+    return [from_manifold(m) for m in pieces]
 
 
 def _palm_cells(mesh, cell=PALM_CELL_MM):

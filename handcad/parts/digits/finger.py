@@ -16,7 +16,7 @@ import numpy as np
 from handcad.core.catalogue import load_hardware
 from handcad.core.frames import rot_x
 from handcad.design import kinematics
-from handcad.parts import Part
+from handcad.parts.part import Part
 from handcad.parts.digits import records as R
 from handcad.parts.digits import solids as SO
 from handcad.parts.digits.catalogue import screw
@@ -125,5 +125,5 @@ def _common_meta(finger, lay, design) -> dict:
     return {"finger": finger, "digit": finger, "l1_mm": links.l1, "l2_mm": links.l2, "thickness_mm": sec.T,
             "width_mm": sec.w, "joint_gap_mm": {"base": j["base"].gap, "distal": j["distal"].gap},
             "channel_diameter_mm": sec.channel_d, "cable_moment_arm_mm": round(sec.arm, 6),
-            "wedge_half_angle_deg": [j["base"].alpha_deg, j["distal"].alpha_deg], "split_y_mm": sec.y_s,
+            "base_moment_arm_mm": round(sec.arm, 6),            "wedge_half_angle_deg": [j["base"].alpha_deg, j["distal"].alpha_deg], "split_y_mm": sec.y_s,
             "strip_mid_y_mm": sec.strip_mid, "version": 2}

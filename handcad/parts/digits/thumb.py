@@ -8,7 +8,7 @@ import numpy as np
 from handcad.core.catalogue import load_hardware
 from handcad.core.frames import frame
 from handcad.design.poses import open_abduction
-from handcad.parts import Part
+from handcad.parts.part import Part
 from handcad.parts.digits import records as R
 from handcad.parts.digits import solids as SO
 from handcad.parts.digits import thumbsolids as TS

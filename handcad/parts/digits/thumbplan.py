@@ -188,7 +188,8 @@ def thumb_plan(design, params, hw, dp) -> ThumbLayout:
     _clamps(lay, dp, sc, th)
     need = tendon_need(dp, lay.L, dp.palm_route_length)
     z_min = (lay.bend_arc.end[2] - z_b) / math.cos(math.radians(th.theta_4t)) + 1.0 if lay.bend_arc is not None else 1.0
-    lay.tip = tip_plan(sec, dp.with_(tip_wall=dp.thumb_tip_wall), ts, th.l_3t, lambda y: max(0.0, -y * math.tan(math.radians(th.theta_4t) / 2)) + z_min,
+    # printed on its side: no side chamfers (they would face the bed), the cap's cavity square there too
+    lay.tip = tip_plan(sec, dp.with_(tip_wall=dp.thumb_tip_wall, tip_chamfer_side=0.0), ts, th.l_3t, lambda y: max(0.0, -y * math.tan(math.radians(th.theta_4t) / 2)) + z_min,
                        need, what="thumb.l_3t")
     lay.entry_radius = dp.entry_radius_d * hw.cable_diameter_mm
     return lay
@@ -233,7 +234,7 @@ def thumb_interface(design, params=None, hw=None, dp=None) -> dict:
     r_notch = dp.thumb_hub_radius + 1.5
     return {"hub_radius_mm": dp.thumb_hub_radius, "hub_height_mm": dp.thumb_hub_height, "hub_top_z_mm": 0.0,
             "chimney_top": [0.0, 0.0, round(t_top, 4)], "chimney_outer_radius_mm": lay.chimney[3],
-            "cable_axis": [0.0, 0.0, 1.0], "envelope": [[float(r), round(z_top(r), 4)] for r in rs],
+            "cable_axis": [0.0, 0.0, 1.0], "moment_arm_mm": round(lay.sec.arm, 6), "envelope": [[float(r), round(z_top(r), 4)] for r in rs],
             "notch_radius_mm": r_notch, "notch_top_z_mm": round(z_top(r_notch + 1.5), 4),
             "guide_z_mm": round(max(t_top, z_top(r_notch + 1.5)) + 1.5, 4),
             "metacarpal_frame": lay.M.round(9).tolist(), "theta_2t_max_deg": dp.theta_2t_max_deg}
