@@ -116,7 +116,8 @@ def base_first_rows(model, K: dict, rep: Report) -> None:
 
 
 def parts_flexures(model) -> list:
-    """A set without an assembly record (the v1 fingers): each finger's two joints from its strip's own meta
+    """A set without an assembly record: the v2 digits' joints from their strip's ``flexures`` records
+    (:func:`handcad.parts.digits.joints.flexure_records`); the v1 fingers' two joints from the strip's meta
     (``finger``, ``joints_z_mm`` = [base, distal] in the finger frame, ``joint_gap_mm`` = the free length),
     its PET sheet the ``pet_insert`` of the same finger, the frame the design's finger base. Parts without
     that meta give none."""
@@ -125,6 +126,10 @@ def parts_flexures(model) -> list:
     pets = {g.meta.get("finger"): n for n, g in model.parts.items() if g.family == "pet_insert"}
     out = []
     for name, g in sorted(model.parts.items()):
+        if g.family == "flexure" and g.meta.get("flexures"):     # the v2 digits: the strip's own joint records
+            out += [Flexure(r["digit"], r["joint"], float(r["z_mm"]), float(r["free_length_mm"]), r["strip"],
+                            r.get("pet"), np.asarray(r["frame"], float)) for r in g.meta["flexures"]]
+            continue
         f, zs, gap = g.meta.get("finger"), g.meta.get("joints_z_mm"), g.meta.get("joint_gap_mm")
         if g.family != "flexure" or f is None or not zs or len(zs) != 2 or not gap or model.design is None:
             continue

@@ -7,7 +7,8 @@ from pathlib import Path
 
 from handcad.cli.design import after_optimizing, design_arg, optimize_progress
 from handcad.core.frames import SIDES
-from handcad.core.options import SEED
+from handcad.core.options import SEED, whole
+from handcad.parts.params import DIGITS_VERSIONS, PartParams
 
 
 def register(subparsers) -> None:
@@ -30,6 +31,9 @@ def register(subparsers) -> None:
     x.add_argument("--out", required=True, help="the export folder to write (replaced only if every check passes)")
     x.add_argument("--force", action="store_true", help="publish even if checks fail")
     x.add_argument("--slice", action="store_true", help="also slice every STL with PrusaSlicer (grams, time)")
+    x.add_argument("--digits", type=whole(min(DIGITS_VERSIONS), max(DIGITS_VERSIONS)), default=1,
+                   help="1: today's fingers and thumb (default); 2: the v2 digits, screwed into the palm's sockets and "
+                        "onto the abduction horn, with tip tensioners and pads (issue 13: the palm's side is not done)")
     x.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     x.set_defaults(func=cmd_export)
 
@@ -86,8 +90,9 @@ def cmd_export(args) -> int:
     if args.side is not None:
         design = design.with_(side=args.side)
     from handcad.check.report import ChecksFailed
+    params = None if args.digits == 1 else PartParams(digits_version=args.digits)
     try:
-        return export_and_report(design, args.out, force=args.force, slice=args.slice, quiet=args.quiet)
+        return export_and_report(design, args.out, force=args.force, slice=args.slice, quiet=args.quiet, params=params)
     except ChecksFailed:
         hint = layout_judged_hint(design, args.params)
         if hint:
@@ -121,7 +126,7 @@ def print_open_gaps(checks: dict) -> None:
         print(line, file=sys.stderr)
 
 
-def export_and_report(design, out, force: bool = False, slice: bool = False, quiet: bool = False) -> int:
+def export_and_report(design, out, force: bool = False, slice: bool = False, quiet: bool = False, params=None) -> int:
     """Build, check and write the full part set of a design into ``out`` (atomically); print what was written.
 
     Exit status: 0 published with every check passed or covered by a known gap
@@ -130,10 +135,10 @@ def export_and_report(design, out, force: bool = False, slice: bool = False, qui
     anyway, the failures recorded in the manifest). ``slice`` also runs PrusaSlicer
     on every STL (grams and print time in the BOM and checklist).
     """
-    return report_written(export_set_staged(design, out, force=force, slice=slice, quiet=quiet), out)
+    return report_written(export_set_staged(design, out, force=force, slice=slice, quiet=quiet, params=params), out)
 
 
-def export_set_staged(design, out, force: bool = False, slice: bool = False, quiet: bool = False) -> dict:
+def export_set_staged(design, out, force: bool = False, slice: bool = False, quiet: bool = False, params=None) -> dict:
     """:func:`handcad.export.folder.export_set` with the default writers and a line (or bar) per stage; the
     manifest. Raises :class:`handcad.check.report.ChecksFailed` when a check fails (unless ``force``)."""
     from handcad.core.progress import Stages
@@ -143,7 +148,8 @@ def export_set_staged(design, out, force: bool = False, slice: bool = False, qui
     stages = Stages("export", ("build parts", "write parts", "check", *("x" for _ in DEFAULT_WRITERS), "publish"),
                     enabled=not quiet)
     try:
-        m = export_set(design, Path(out), force=force, writers=DEFAULT_WRITERS, slice=slice, progress=stages)
+        m = export_set(design, Path(out), force=force, writers=DEFAULT_WRITERS, slice=slice, progress=stages,
+                       params=params)
     except BaseException:
         stages.close()
         raise

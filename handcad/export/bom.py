@@ -109,15 +109,25 @@ def build(parts, stats: dict[str, dict], hardware, tendons_mm: dict[str, float],
     rows.append(_row(pr["name"], "bought", "-", 1, 0.0, pr["mass_g"], pr["price_usd"], False, pr["source"], pr["date"]))
     pr = prices["supply"]
     rows.append(_row(pr["name"], "bought", "-", 1, 0.0, pr["mass_g"], pr["price_usd"], False, pr["source"], pr["date"]))
-    screws = {}
+    screws = {}            # (key, length mm or 0: the part gives none) -> count
     for p in parts:
+        lengths = p.meta.get("fastener_lengths") or {}
         for key, n in p.meta.get("fasteners", {}).items():
-            screws[key] = screws.get(key, 0) + n * p.quantity
+            by_len = {float(L): m for L, m in (lengths.get(key) or {}).items()}
+            for L, m in by_len.items():
+                screws[(key, L)] = screws.get((key, L), 0) + m * p.quantity
+            rest = n - sum(by_len.values())
+            if rest > 0:
+                screws[(key, 0.0)] = screws.get((key, 0.0), 0) + rest * p.quantity
     bag = prices["servo_bag"]
-    for key, n in sorted(screws.items()):
+    sizes = templates.load("hardware").get("screw", {})
+    for (key, length), n in sorted(screws.items()):
         if key in prices["screw"]:
             pr = prices["screw"][key]
-            rows.append(_row(pr["name"], "bought", "steel", n, 0.0, pr["mass_g"], pr["price_usd"], True,
+            name = pr["name"]
+            if length > 0:         # a screw chosen from its standard length series for its stack (the digits)
+                name = f"M{float(sizes[key]['nominal_mm']):g} x {length:g} mm socket-head screw (ISO 4762), stainless"
+            rows.append(_row(name, "bought", "steel", n, 0.0, pr["mass_g"], pr["price_usd"], True,
                              pr["source"], pr["date"]))
         elif key in bag:           # comes in the servo's accessory bag: counted, not bought
             rows.append(_row(bag[key]["name"], "bought", "steel", n, 0.0, bag[key]["mass_g"], 0.0, True,

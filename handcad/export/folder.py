@@ -173,11 +173,12 @@ def publish(tmp: Path, out_dir: Path) -> None:
 def export_set(design, out_dir: Path, *, force: bool = False, parts=None, checks: bool = True, writers=(),
                assembly=None, poses=None, printer: str | None = None, kerf_mm: float | None = None,
                tolerance: float = TOLERANCES.mesh_mm, angular_tolerance: float = TOLERANCES.mesh_angular_rad,
-               motion: bool = True, step: bool = True, slice: bool = False, progress=None) -> dict:
+               motion: bool = True, step: bool = True, slice: bool = False, progress=None, params=None) -> dict:
     """Build, write, check and publish the part set of ``design`` into ``out_dir``; the manifest.
 
     force: publish even when checks fail (the failures stay in the manifest).
-    parts: the Part list (default ``handcad.parts.build_parts(design)``).
+    parts: the Part list (default ``handcad.parts.build_parts(design, params)``; params a
+    :class:`handcad.parts.params.PartParams`, None for the defaults).
     assembly: the module with contacts and to_cq_assembly (default ``handcad.parts.assembly``);
     poses: the one with Pose and body_transforms the checks move the bodies by (default
     ``handcad.design.poses``). slice: run prusa-slicer on every STL
@@ -191,7 +192,7 @@ def export_set(design, out_dir: Path, *, force: bool = False, parts=None, checks
     stage("build parts")
     if parts is None:
         from handcad.parts import build_parts
-        parts = build_parts(design)
+        parts = build_parts(design, params)
     if assembly is None:
         from handcad.parts import assembly
     if poses is None:

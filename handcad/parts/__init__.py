@@ -30,10 +30,17 @@ def build_parts(design, params=None, hardware=None) -> list[Part]:
     hw = load_hardware() if hardware is None else hardware
     parts: list[Part] = []
     geoms = finger.finger_geometries(design, params, hw)
+    if params.digits_version == 2:
+        from handcad.parts.digits import build_finger_v2, build_thumb_v2
+        build_finger = lambda f, g: build_finger_v2(design, f, params, hw)
+        build_thumb = lambda: build_thumb_v2(design, params, hw)
+    else:
+        build_finger = lambda f, g: finger.build_finger(design, f, g, params, hw)
+        build_thumb = lambda: thumb.build_thumb(design, params, hw)
     for f, g in geoms.items():
-        parts += finger.build_finger(design, f, g, params, hw)
+        parts += build_finger(f, g)
     palm_parts = palm.build_palm(design, geoms, params, hw)
-    parts += thumb.build_thumb(design, params, hw)
+    parts += build_thumb()
     parts += palm_parts
     names = [p.name for p in parts]
     assert len(names) == len(set(names)), "part names must be unique"

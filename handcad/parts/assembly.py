@@ -26,7 +26,14 @@ def contacts(parts, params=None) -> dict[tuple[str, str], tuple[float, float]]:
         if a in names and b in names:
             out[(a, b)] = (lo, hi)
 
+    v2 = {p.meta.get("digit"): p.meta["joint_gap_mm"] for p in parts if p.meta.get("version") == 2}
+    if v2:
+        from handcad.parts.digits.contacts import digit_contacts
+        from handcad.parts.digits.params import DigitParams
+        out.update(digit_contacts(names, DigitParams(), v2))
     for f in (*FINGERS, "thumb"):
+        if f in v2:
+            continue
         shells = [n for n in names if n.startswith(f"{f}_link") and names[n].family in ("finger_shell", "thumb")]
         for n in shells:
             p = names[n]
@@ -45,9 +52,10 @@ def contacts(parts, params=None) -> dict[tuple[str, str], tuple[float, float]]:
         if f != "thumb":
             add("palm_upper", f"{f}_flexure", 0.0, side_c)
             add("palm_upper", f"{f}_pet", 0.0, side_c)
-    for n in ("thumb_link1_palmar", "thumb_link1_dorsal"):
-        add("thumb_base", n, 0.0, 0.0)
-    add("thumb_base", "servo_thumb_abduction", 0.0, 0.0)
+    if "thumb" not in v2:
+        for n in ("thumb_link1_palmar", "thumb_link1_dorsal"):
+            add("thumb_base", n, 0.0, 0.0)
+        add("thumb_base", "servo_thumb_abduction", 0.0, 0.0)
     for n, p in names.items():
         if p.family == "servo":
             s = n[len("servo_"):]

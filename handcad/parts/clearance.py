@@ -44,9 +44,10 @@ def _rot(q_deg, centre=(0.0, 0.0)):
     return lambda P: (P - o) @ R.T + o
 
 
-def finger_section(g, l1: float, l2: float, proximal, distal, grid: int = GRID) -> manifold3d.CrossSection:
-    """(Y, Z) region swept by both links over the q1 x q2 ranges (degrees); see the module doc."""
-    o1, o2 = link_outlines(g, l1, l2)
+def finger_section(g, l1: float, l2: float, proximal, distal, grid: int = GRID, outlines=None) -> manifold3d.CrossSection:
+    """(Y, Z) region swept by both links over the q1 x q2 ranges (degrees); see the module doc. ``outlines``:
+    the links' (Y, Z) outlines at the open pose (default :func:`link_outlines` of ``g``)."""
+    o1, o2 = link_outlines(g, l1, l2) if outlines is None else outlines
     q1s = np.linspace(proximal[0], proximal[1], grid)
     q2s = np.linspace(distal[0], distal[1], grid)
     at1 = [_rot(q)(o1) for q in q1s]
@@ -61,9 +62,10 @@ def finger_section(g, l1: float, l2: float, proximal, distal, grid: int = GRID) 
     return manifold3d.CrossSection.batch_boolean(hulls, manifold3d.OpType.Add)
 
 
-def sagitta(g, l1: float, l2: float, proximal, distal, grid: int = GRID) -> float:
-    """Largest distance a link point strays outside the chord between two neighbouring samples, mm."""
-    reach = math.hypot(l1 + l2, g.half)
+def sagitta(g, l1: float, l2: float, proximal, distal, grid: int = GRID, reach=None) -> float:
+    """Largest distance a link point strays outside the chord between two neighbouring samples, mm; ``reach``
+    the farthest link point from the base joint (default: the tip corner of ``g``)."""
+    reach = math.hypot(l1 + l2, g.half) if reach is None else reach
     step = max((proximal[1] - proximal[0]), (distal[1] - distal[0])) / max(grid - 1, 1)
     return reach * (1.0 - math.cos(math.radians(step) / 2))
 

@@ -12,10 +12,15 @@ from handcad.core.errors import InputError
 from handcad.design.linkmin import DEFAULT as LINK
 
 
+DIGITS_VERSIONS = (1, 2)      # PartParams.digits_version: the fingers and thumb a part set is built with
+
+
 @dataclass(frozen=True)
 class PartParams:
     """Printed-part dimensions, mm and degrees. ``PartParams()`` is the default set."""
     # links
+    digits_version: int = 1               # 1: the fingers and thumb of handcad.parts.finger / thumb; 2: the v2 digits
+                                          # (handcad.parts.digits: screwed into the palm, tip tensioners, pads)
     finger_thickness: float = LINK.thickness   # 8 mm palmar-dorsal, the paper's figure (design/linkmin.py)
     thumb_thickness: float = 10.0
     finger_width: float = 14.0            # along the flexion axis; reduced to fit the finger spacing
@@ -106,6 +111,8 @@ class PartParams:
             v = getattr(self, f.name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v < 0:
                 raise InputError(f"params.{f.name}", v, "must be a finite non-negative number")
+        if self.digits_version not in DIGITS_VERSIONS or isinstance(self.digits_version, float):
+            raise InputError("params.digits_version", self.digits_version, "must be 1 or 2")
         if not 0.05 <= self.base_joint_width_ratio <= 1.0:
             raise InputError("params.base_joint_width_ratio", self.base_joint_width_ratio,
                              "must be in 0.05..1 (the base joint is the thinner one)")

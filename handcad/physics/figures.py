@@ -151,7 +151,10 @@ def _assembly_joints(design, digit, flexures, E, arm) -> list[Joint]:
     rng = {"base": tuple(jr.finger_proximal), "distal": tuple(jr.finger_distal), "flexion": tuple(jr.thumb_flexion)}
     out = []
     for fx in sorted(flexures, key=lambda f: float(f["z_mm"])):
-        layers = [x for x in (_layer(fx.get("strip"), E["tpu"]), _layer(fx.get("pet"), E["pet"])) if x]
+        if fx.get("layers"):      # the digits' records: each layer's own modulus, width and thickness
+            layers = [(float(x["modulus_mpa"]), float(x["width_mm"]), float(x["thickness_mm"])) for x in fx["layers"]]
+        else:
+            layers = [x for x in (_layer(fx.get("strip"), E["tpu"]), _layer(fx.get("pet"), E["pet"])) if x]
         L = float(fx["free_length_mm"])
         out.append(Joint(fx["joint"], float(fx["z_mm"]), rng[fx["joint"]], float(fx.get("moment_arm_mm", arm)),
                          joint_stiffness(layers, L), L))
@@ -195,8 +198,12 @@ def _digit(design, parts, digit, assembly, E) -> Digit:
     arm = _one([m.get("cable_moment_arm_mm") for m in meta["shell"]], f"{digit}.cable_moment_arm_mm")
     flex = [f for f in (assembly or {}).get("flexures", []) if f.get("digit") == digit]
     src = {}
+    own = [f for m in meta["strip"] for f in (m.get("flexures") or []) if f.get("digit") == digit]
     if flex:
         joints, src["joints"] = _assembly_joints(design, digit, flex, E, arm), "manifest assembly.flexures"
+    elif own:
+        flex = own
+        joints, src["joints"] = _assembly_joints(design, digit, own, E, arm), "the strip's flexures (its meta)"
     else:
         joints, src["joints"] = _fallback_joints(design, digit, meta, E), "parts' meta (strip, PET, joint gap)"
     thick = float(meta["shell"][0].get("thickness_mm", 8.0))

@@ -39,5 +39,31 @@ def finger_interface(design, finger: str, params=None, hw=None, dp=None) -> dict
             "link0_box": box.tolist(), "socket_box": (box + np.array([[-c, -c, -c], [c, c, 0.0]])).tolist(),
             "socket_clearance_mm": c, "socket_open": "+Z (link 0 goes in from above, the finger assembled)",
             "base_pivot": R.wp(T, (0, 0, 0)), "pivot_above_link0_mm": -k0.zb, "gap_base_mm": lay.joints["base"].gap,
-            "channel_y_mm": sec.channel_y, "entry_point_local": entry.tolist(), "entry_point": R.wp(T, entry),
+            "channel_y_mm": sec.channel_y, "moment_arm_mm": round(sec.arm, 6), "back_wall_mm": dp.palm_back_wall, "entry_point_local": entry.tolist(), "entry_point": R.wp(T, entry),
             "palm_screws": screws}
+
+
+def finger_outlines(design, finger: str, params=None, hw=None, dp=None) -> tuple[np.ndarray, np.ndarray]:
+    """(Y, Z) side outlines of link 1 and link 2 in the digit frame at the open pose, each with what it carries
+    (its pad, proud of the palmar face; on link 2 the TPU cap over the tip): what sweeps the palm when the
+    finger closes (:func:`handcad.parts.clearance.finger_section`); numpy only."""
+    from handcad.parts.digits.links import link_profile
+    params = PartParams() if params is None else params
+    hw = load_hardware() if hw is None else hw
+    dp = DigitParams() if dp is None else dp
+    lay = finger_plan(design, finger, params, hw, dp)
+    sec, tip = lay.sec, lay.tip
+    out = []
+    for name in ("link1", "link2"):
+        k = lay.links[name]
+        pts = [tuple(p) for p in link_profile(sec, k.za, k.zb, k.prox, k.dist, tip if name == "link2" else None)]
+        for pad in lay.pads:
+            if pad.link == name:
+                y = -sec.half - dp.pad_thickness
+                pts += [(y, pad.z0), (y, pad.z1)]
+        if name == "link2":
+            z0, z1 = tip.cap_z0, tip.L + dp.cap_end
+            pts += [(-sec.half - dp.cap_palmar, z0), (-sec.half - dp.cap_palmar, z1), (sec.half + dp.cap_wall, z0),
+                    (sec.half + dp.cap_wall, z1)]
+        out.append(np.array(pts, float))
+    return out[0], out[1]

@@ -85,11 +85,13 @@ def _extent(spec, params, radius):
     return max(-lb[0, 0], R), lb[1, 0]
 
 
-def layout_palm(lines, radii, hw, params, z_top, keepouts, sweeps=()):
+def layout_palm(lines, radii, hw, params, z_top, keepouts, sweeps=(), offsets=(0.0,)):
     """Two rows inside the palm; None if it does not fit under z_top or collides.
 
     ``keepouts``: world AABBs to stay ``part_clearance`` clear of; ``sweeps``:
-    manifolds (the fingers' grown swept regions) no servo box may meet.
+    manifolds (the fingers' grown swept regions) no servo box may meet; ``offsets``: how far (mm, nearest
+    first) a pulley's groove may sit off its cable line (the cable then runs up to the line slanted, in the
+    groove plane).
     """
     s, c = hw.cable_servo, params.part_clearance
     up, down = _extent(s, params, max(radii.values()))
@@ -102,8 +104,8 @@ def layout_palm(lines, radii, hw, params, z_top, keepouts, sweeps=()):
             "thumb_flexion": (-1, np.array([xm + ptw + c + 2 * params.pulley_flange, lines["middle"][1]]), z2)}
     out = {}
     for n, (d, xy, z) in plan.items():
-        for side in (-1.0, 1.0):   # the shaft palmar of the cable line first, else dorsal of it
-            out[n] = Placement(n, s, vertical_servo(s, d, xy[0], xy[1] + side * radii[n], z, params), radii[n])
+        for off, side in [(o, sd) for o in offsets for sd in (-1.0, 1.0)]:   # the shaft palmar of the line first
+            out[n] = Placement(n, s, vertical_servo(s, d, xy[0], xy[1] + side * (radii[n] + off), z, params), radii[n])
             b = out[n].bounds(params)
             if not any(boxes_overlap(b, k, c) for k in keepouts) and not meets(b, sweeps, c):
                 break

@@ -19,10 +19,11 @@ from handcad.design.poses import metacarpal_frame, open_abduction
 from handcad.design.profile import FINGERS
 from handcad.parts import clearance as cl
 from handcad.parts import pulley as pl
-from handcad.parts.geometry import bounds_of, box, cut, prism_x, transform
-from handcad.parts.palm.layout import Placement, cable_lines, excursions, layout_palm
+from handcad.parts.geometry import bounds_of
+from handcad.parts.palm.carried import carried
+from handcad.parts.palm.layout import Placement, cable_lines, layout_palm
 from handcad.parts.palm.walls import band_radii
-from handcad.parts.thumb import hub_radius, thumb_geom, thumb_root
+from handcad.parts.thumb import thumb_root
 
 BIG = 1000.0
 
@@ -36,6 +37,7 @@ class PalmPlan:
     hw: object                  # Hardware
     tg: object                  # the thumb's LinkGeom
     bases: dict                 # finger -> base joint
+    digits: object              # the digits carried (handcad.parts.palm.carried: V1Digits or V2Digits)
     lines: dict                 # finger -> (x, y) of its vertical cable line
     radii: dict                 # cable servo -> pulley groove radius
     pmeta: dict                 # cable servo -> the pulley's meta
@@ -49,6 +51,7 @@ class PalmPlan:
     z_lid_top: float
     z_split: float              # between palm_lower and palm_upper (the lid)
     columns: dict               # finger -> its mount column (a solid of the lid)
+    column_tools: list          # cut from the lid after the columns are fused on (v2: the sockets and pilots)
     sweep_m: list               # manifolds of the fingers' swept regions, then the thumb's
     sweep_tools: list           # the pocket tools (the fingers'; the thumb's are added by build_palm)
     bands: list                 # the thumb's clearance bands (clearance.thumb_bands)
@@ -88,39 +91,41 @@ def plan_palm(design, geoms, params, hw) -> PalmPlan:
     c, w = params.part_clearance, params.palm_wall
     bases = kinematics.finger_bases(design)
     lines = cable_lines(design, geoms)
-    tg = thumb_geom(design, params, hw)
-    radii, pmeta = _pulleys(excursions(design, geoms, tg), params, hw)
-    hub_r, abd, abd_b, r_notch, z_notch, notch_b = _thumb_keepouts(design, params, hw)
-    # lid and columns
+    dg = carried(design, geoms, params, hw)
+    tg = dg.tg
+    radii, pmeta = _pulleys(dg.excursions(), params, hw)
+    hub_r, abd, abd_b, r_notch, z_notch, notch_b = _thumb_keepouts(dg.hub(), params, hw)
+    # lid and the fingers' columns (v2: sockets, cut after the columns are fused onto the lid)
     t_lid = params.palm_wall
-    z_lid_top = min(b[2] for b in bases.values()) - params.column_depth
+    z_lid_top = dg.lid_top()
     z_split = z_lid_top - t_lid
-    columns = {f: column(design, f, geoms[f], z_split, params) for f in FINGERS}
+    cols = {f: dg.column(f, z_lid_top, z_split) for f in FINGERS}
+    columns = {f: c[0] for f, c in cols.items()}
     col_bbs = [bounds_of(s) for s in columns.values()]
     col_b = np.array([np.min([b[0] for b in col_bbs], 0), np.max([b[1] for b in col_bbs], 0)])
     # the fingers' swept regions, grown by the part clearance: pockets in the palm, kept clear by the servos
     z_clip = z_lid_top + c
-    sweeps = {f: finger_sweep(design, f, geoms[f], params, z_clip) for f in FINGERS}
+    sweeps = {f: finger_sweep(design, f, geoms[f], params, z_clip, dg.outlines(f)) for f in FINGERS}
     sweep_m = [cl.prism_manifold(*s) for s in sweeps.values()]
     sweep_tools = [t for s in sweeps.values() for t in cl.prism_tool(*s)]
     root = thumb_root(design, tg, params, hw.cable_diameter_mm)
     bands = cl.thumb_bands(design, tg, params, h_max=z_clip, root=root)   # the thumb over abduction x flexion
     sweep_m.append(cl.thumb_manifold(bands))
-    place = layout_palm(lines, radii, hw, params, z_split, [abd_b, notch_b], sweep_m)
+    place = layout_palm(lines, radii, hw, params, z_split, [abd_b, notch_b], sweep_m, dg.pulley_offsets_mm)
     foot = _footprint(col_b, place, bands, params)
     z_bot = min(abd_b[0, 2], min((p.bounds(params)[0, 2] for p in (place or {}).values()), default=BIG)) - c - params.palm_floor
     # cable routes (handcad.parts.routing): each cable leaves its pulley in the groove plane and bends only
     # at a floor hole, a guide tube's mouth, a lid channel or the thumb's entry hole
     M = metacarpal_frame(design, open_abduction(design))
-    entry0 = np.array([0.0, 0.0, root.t_top])
+    entry0 = dg.thumb_entry(root)
     r_cab = hw.cable_diameter_mm / 2
     targets = {n: np.array([*lines[f], z_split]) for n, f in (("index", "index"), ("middle", "middle"), ("ring_pinky", "ring"))}
     targets["thumb_flexion"] = entry0
-    return PalmPlan(design=design, geoms=geoms, params=params, hw=hw, tg=tg, bases=bases, lines=lines, radii=radii,
+    return PalmPlan(design=design, geoms=geoms, params=params, hw=hw, tg=tg, bases=bases, digits=dg, lines=lines, radii=radii,
                     pmeta=pmeta, hub_r=hub_r, abd=abd, abd_b=abd_b,
                     ab=abd_b + np.array([[-c - w] * 3, [c + w] * 3]),      # the abduction servo's housing (outer)
                     r_notch=r_notch, z_notch=z_notch, notch_b=notch_b, z_lid_top=z_lid_top, z_split=z_split,
-                    columns=columns, sweep_m=sweep_m, sweep_tools=sweep_tools, bands=bands, place=place,
+                    columns=columns, column_tools=[t for c in cols.values() for t in c[1]], sweep_m=sweep_m, sweep_tools=sweep_tools, bands=bands, place=place,
                     layout="palm" if place is not None else "wrist_bay", foot=foot, y_back=foot[1, 1] - w,
                     z_bot=z_bot, z_floor=z_bot + params.palm_floor, r_cab=r_cab, r_hole=tg.channel_diameter,
                     r_tube=tg.channel_diameter + params.guide_tube_wall, grow=r_cab + c, M=M, entry0=entry0, root=root,
@@ -139,14 +144,14 @@ def _pulleys(exc, params, hw) -> tuple[dict, dict]:
     return radii, pmeta
 
 
-def _thumb_keepouts(design, params, hw):
-    """The thumb hub's radius, the abduction servo under the origin (its placement and bounds) and the
-    palm's notch round the turning hub (radius, top z, bounds)."""
+def _thumb_keepouts(hub, params, hw):
+    """The thumb hub's radius, the abduction servo under the origin (its horn under the hub: placement and
+    bounds) and the palm's notch round the turning hub (radius, top z, bounds); ``hub`` (radius, height, top z)."""
     c = params.part_clearance
-    hub_r = hub_radius(design, params, hw)
+    hub_r, hub_h, hub_top = hub
     a = hw.abduction_servo
     Ta = frame(np.array([0.0, 1.0, 0.0]), np.array([-1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]),
-               np.array([0.0, 0.0, -params.thumb_hub_height - a.horn_top]))
+               np.array([0.0, 0.0, hub_top - hub_h - a.horn_top]))
     abd = Placement("thumb_abduction", a, Ta)
     abd_b = abd.bounds(params)
     r_notch = hub_r + params.thumb_clearance      # the turning hub; the links above it: the thumb sweep pockets
@@ -172,25 +177,14 @@ def _footprint(col_b, place, bands, params) -> np.ndarray:
     return foot
 
 
-def finger_sweep(design, finger, g, params, z_max):
+def finger_sweep(design, finger, g, params, z_max, outlines=None):
     """(polygons, x0, x1, T): the finger's swept (Y, Z) region grown by the part clearance and clipped to
-    world z <= z_max (the palm pieces lie below; the frame's Z is world z), its X span, its frame."""
+    world z <= z_max (the palm pieces lie below; the frame's Z is world z), its X span, its frame;
+    ``outlines`` the links' (Y, Z) outlines (default: the v1 shells', clearance.link_outlines)."""
     links, jr = design.fingers[finger], design.joint_ranges
-    cs = cl.finger_section(g, links.l1, links.l2, jr.finger_proximal, jr.finger_distal)
-    grow = params.part_clearance + cl.sagitta(g, links.l1, links.l2, jr.finger_proximal, jr.finger_distal)
+    reach = None if outlines is None else float(max(np.hypot(*p) for p in np.vstack(outlines)))
+    cs = cl.finger_section(g, links.l1, links.l2, jr.finger_proximal, jr.finger_distal, outlines=outlines)
+    grow = params.part_clearance + cl.sagitta(g, links.l1, links.l2, jr.finger_proximal, jr.finger_distal, reach=reach)
     c = params.part_clearance
     T = kinematics.finger_base2world(design, finger)
     return cl.section_polygons(cs, grow, z_max - T[2, 3]), -g.width / 2 - c, g.width / 2 + c, T
-
-
-def column(design, finger, g, z_split, params):
-    """Finger mount column (world): from the lid down plane to the base joint, with the base-joint wedge."""
-    T = kinematics.finger_base2world(design, finger)
-    zb = z_split - T[2, 3]
-    h = g.half
-    prof = [(h, -g.gap / 2), (0.0, -g.gap / 2), (-h, -g.gap / 2 - g.wedge(0)), (-h, zb), (h, zb)]
-    col = prism_x(prof, -g.width / 2, g.width / 2)
-    p2 = g.pocket_width / 2
-    slot = box(-p2, p2, -g.strip_thickness / 2, g.strip_thickness / 2 + g.pet_thickness,
-               -params.strip_mount_length, 1.0)
-    return transform(cut(col, slot), T)

@@ -184,7 +184,7 @@ def palm_routes(pp) -> Routes:
         k = (p.radius + r_cab) / p.radius      # the cable's axis on the groove
         pt = min((p.groove_point(params, (0.0, sg * k)) for sg in (-1.0, 1.0)), key=lambda q: np.linalg.norm(q[:2] - xy))
         out.routes.append(route_record(n, p, [pt, np.array([xy[0], xy[1], pp.z_split]),
-                                              np.array([xy[0], xy[1], pp.bases[f][2]])], params, r_cab,
+                                              pp.digits.entry_point(f, xy)], params, r_cab,
                                        pp.geoms[f].channel_diameter / 2))
     return out
 
@@ -211,7 +211,7 @@ def bay_routes(pp) -> Routes:
         pts.append(target)
         bore = [cylinder(pp.r_hole, (x, y, z_bot - 1), (x, y, max(z_mouth, z_floor) + 1))]
         if f is not None:
-            pts.append(np.array([*pp.lines[f], pp.bases[f][2]]))
+            pts.append(pp.digits.entry_point(f, pp.lines[f]))
         else:
             bore.append(cylinder(tg.channel_diameter / 2, pts[-2], entry))
         out.tools += bore

@@ -146,7 +146,7 @@ def upper_piece(pp, rim_xy) -> Part:
     lid_s, cut_off = skin_cut(lid_s, pp.z_split, pp.z_lid_top, params.pocket_skin + params.pocket_skin_margin,
                               params.skin_cut_island_max)
     islands_lid += cut_off
-    lid_s = cut(fuse(lid_s, *pp.columns.values()), *lid_tools, *holes(rim_xy, ps.clearance_diameter_mm))
+    lid_s = cut(fuse(lid_s, *pp.columns.values()), *pp.column_tools, *lid_tools, *holes(rim_xy, ps.clearance_diameter_mm))
     lid_s, webs = cut_webs(lid_s, params, [(x, y, pp.z_split, pp.z_lid_top, ps.head_diameter_mm / 2) for x, y in rim_xy])
     return Part("palm_upper", "palm", "pla", 1, lid_s, "palm", on_bed(lid_s, np.eye(4), np.eye(4)),
                 {"layout": pp.layout, "screw": ps.key, "column_depth_mm": params.column_depth, "thin_webs": webs,

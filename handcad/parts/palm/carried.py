@@ -1,0 +1,137 @@
+"""What the palm needs to know of the digits it carries (numpy only): one class per digit version, the same
+methods, so the palm's plan, pieces and routes do not branch on the version.
+
+* :class:`V1Digits`: today's default fingers and thumb (:mod:`handcad.parts.finger`, :mod:`handcad.parts.thumb`):
+  each finger's strip tail in a slot of its column, the thumb's links on a 4 mm hub disc.
+* :class:`V2Digits`: the v2 digits (:mod:`handcad.parts.digits`, ``PartParams.digits_version = 2``): each finger's
+  link 0 in a socket of ``palm_upper`` (open above and palmar, two screws into its back wall), the thumb's hub
+  screwed to the abduction horn, the cable down the abduction axis.
+
+Each gives: the pulleys' (moment arm, excursion) per cable servo, the thumb hub (radius, height, top z), the
+thumb cable's entry on the abduction axis, the lid's top, a finger's column (solid, tools cut after the lid is
+fused on), the finger's link outlines for its swept region, where a finger's cable enters it, and how far a
+pulley may sit off its cable line.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from handcad.design.profile import FINGERS
+from handcad.parts.geometry import box, cut, cylinder, prism_x, transform
+
+
+def carried(design, geoms, params, hw):
+    """The digits of ``params.digits_version``, as the palm sees them."""
+    return (V2Digits if int(params.digits_version) == 2 else V1Digits)(design, geoms, params, hw)
+
+
+class V1Digits:
+    version = 1
+    pulley_offsets_mm = (0.0,)          # the cable leaves the pulley's groove straight up its line
+
+    def __init__(self, design, geoms, params, hw):
+        from handcad.design import kinematics
+        from handcad.parts.thumb import thumb_geom
+        self.design, self.geoms, self.params, self.hw = design, geoms, params, hw
+        self.bases = kinematics.finger_bases(design)
+        self.tg = thumb_geom(design, params, hw)
+
+    def excursions(self) -> dict:
+        from handcad.parts.palm.layout import excursions
+        return excursions(self.design, self.geoms, self.tg)
+
+    def hub(self) -> tuple[float, float, float]:
+        from handcad.parts.thumb import hub_radius
+        return hub_radius(self.design, self.params, self.hw), self.params.thumb_hub_height, 0.0
+
+    def thumb_entry(self, root) -> np.ndarray:
+        return np.array([0.0, 0.0, root.t_top])
+
+    def lid_top(self) -> float:
+        return min(b[2] for b in self.bases.values()) - self.params.column_depth
+
+    def column(self, finger, z_lid_top, z_split):
+        """(solid, tools): the mount column from the lid's underside to the base joint, its wedge and the strip
+        slot (no tools to cut after the lid is fused on)."""
+        from handcad.design import kinematics
+        T = kinematics.finger_base2world(self.design, finger)
+        g, params = self.geoms[finger], self.params
+        zb = z_split - T[2, 3]
+        h = g.half
+        prof = [(h, -g.gap / 2), (0.0, -g.gap / 2), (-h, -g.gap / 2 - g.wedge(0)), (-h, zb), (h, zb)]
+        col = prism_x(prof, -g.width / 2, g.width / 2)
+        p2 = g.pocket_width / 2
+        slot = box(-p2, p2, -g.strip_thickness / 2, g.strip_thickness / 2 + g.pet_thickness,
+                   -params.strip_mount_length, 1.0)
+        return transform(cut(col, slot), T), []
+
+    def outlines(self, finger):
+        """None: the swept region of handcad.parts.clearance.link_outlines (the shells')."""
+        return None
+
+    def entry_point(self, finger, line_xy) -> np.ndarray:
+        return np.array([*line_xy, self.bases[finger][2]])
+
+
+class V2Digits(V1Digits):
+    version = 2
+    # the pulley's groove may sit this far off its cable line (nearest first): the cable leaves the groove's
+    # side towards the line and runs up to it slanted, in the groove plane
+    pulley_offsets_mm = (0.0, 0.5, 1.0, 1.5, 2.0)
+
+    def __init__(self, design, geoms, params, hw):
+        from handcad.parts.digits import finger_interface, thumb_interface
+        super().__init__(design, geoms, params, hw)
+        self.faces = {f: finger_interface(design, f, params, hw) for f in FINGERS}
+        self.tface = thumb_interface(design, params, hw)
+
+    def excursions(self) -> dict:
+        """(moment arm, excursion) mm per cable servo: the arm x joint travel summed over the cable's flexures (a
+        v2 digit's channel lies at one distance from the strip's neutral plane: ``moment_arm_mm``, at every
+        joint). Ring and pinky share a servo: the larger."""
+        jr = self.design.joint_ranges
+        span = math.radians(jr.finger_proximal[1] - jr.finger_proximal[0]) + math.radians(jr.finger_distal[1] - jr.finger_distal[0])
+        fin = lambda f: self.faces[f]["moment_arm_mm"] * span
+        out = {f: (self.faces[f]["moment_arm_mm"], fin(f)) for f in ("index", "middle")}
+        out["ring_pinky"] = (self.faces["ring"]["moment_arm_mm"], max(fin("ring"), fin("pinky")))
+        arm = self.tface["moment_arm_mm"]
+        out["thumb_flexion"] = (arm, arm * math.radians(jr.thumb_flexion[1] - jr.thumb_flexion[0]))
+        return out
+
+    def hub(self) -> tuple[float, float, float]:
+        t = self.tface
+        return t["hub_radius_mm"], t["hub_height_mm"], t["hub_top_z_mm"]
+
+    def thumb_entry(self, root) -> np.ndarray:
+        return np.array(self.tface["chimney_top"], float)
+
+    def lid_top(self) -> float:
+        """The lowest socket stands on the lid: no higher than the v1 lid, and low enough for every socket."""
+        return min(super().lid_top(), min(self.bases[f][2] + self.faces[f]["socket_box"][0][2] for f in FINGERS))
+
+    def column(self, finger, z_lid_top, z_split):
+        """(column, [socket, pilots]) of a finger's socket (world): link 0's box (``socket_box``: link 0 and the
+        socket clearance) open above (link 0 goes in from above) and palmar (a driver reaches the screws' heads
+        along their axis), side walls ``params.palm_wall`` thick, the back wall ``digits.palm_back_wall`` thick
+        with the two screws' pilots, and under it a column down into the lid. The tools are cut after the
+        columns are fused onto the lid (the lowest socket's floor is the lid)."""
+        face = self.faces[finger]
+        T = np.asarray(face["frame"], float)
+        (x0, y0, z0), (x1, y1, z1) = face["socket_box"]
+        w, c, back = self.params.palm_wall, face["socket_clearance_mm"], face["back_wall_mm"]
+        zb = z_lid_top - T[2, 3] - 1.0                      # 1 mm into the lid: one solid when fused
+        outer = box(x0 - w, x1 + w, y0 + c, y1 + back, zb, z1)
+        cavity = box(x0, x1, y0 - 1.0, y1, z0, z1 + 1.0)
+        pilots = [cylinder(s["pilot_d_mm"] / 2, (s["seat_local"][0], y1, s["seat_local"][2]),
+                           (s["seat_local"][0], y1 + s["pilot_depth_mm"], s["seat_local"][2])) for s in face["palm_screws"]]
+        return transform(outer, T), [transform(t, T) for t in (cavity, *pilots)]
+
+    def outlines(self, finger):
+        """Links 1 and 2 with their pads and the tip's cap (:func:`handcad.parts.digits.interface.finger_outlines`)."""
+        from handcad.parts.digits.interface import finger_outlines
+        return finger_outlines(self.design, finger, self.params, self.hw)
+
+    def entry_point(self, finger, line_xy) -> np.ndarray:
+        return np.array(self.faces[finger]["entry_point"], float)

@@ -1,0 +1,198 @@
+"""The v2 digits in a hand (``PartParams(digits_version=2)``, ``handcad export --digits 2``), the paper design:
+the set passes every check but the named gaps (the palm's own: issue 13/14); each finger's link 0 stands in its
+socket of ``palm_upper`` and is held there by two screws into the socket's back wall, measured on the solids
+(thread engagement, tip clearance, the wall left beyond the pilot); a driver reaches every head from the palmar
+side along the screw's axis; link 0 slides into its socket. Broken inputs first: a socket without pilots, a socket
+closed on the palmar side, the base joint as stiff as before (notch 0.5)."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from digits_measure import manifold, measure_screw, solid_runs
+from handcad.design import schema as dz
+from handcad.design.profile import FINGERS
+from handcad.parts.geometry import box, cut, cylinder, fuse, transform
+from handcad.parts.params import PartParams
+
+pytestmark = pytest.mark.slow
+DRIVER_REACH_MM = 30.0       # a screwdriver's shaft along the axis from the head, clear of every part
+
+
+def _palm_screws(parts, finger):
+    p = parts[f"{finger}_link0_palmar"]
+    return [r for r in p.meta["fastenings"] if r["kind"] == "screw" and r["screw"]["into"] == "palm_back"]
+
+
+def _mans(parts, finger, palm_upper):
+    mans = {n: manifold(parts[f"{finger}_{k}"].shape) for k, n in
+            (("link0_palmar", f"{finger}_link0_palmar"), ("link0_dorsal", f"{finger}_link0_dorsal"),
+             ("flexure", f"{finger}_flexure"), ("pet", f"{finger}_pet"))}
+    mans["palm_back"] = manifold(palm_upper)
+    return mans
+
+
+def _stack_ok(rec, m):
+    s = rec["screw"]
+    return (m["engagement"] >= s["engagement_min_mm"] - 0.05 and m["tip_clearance"] >= s["tip_clearance_min_mm"] - 0.05
+            and m["floor"] >= s["floor_min_mm"] - 0.05)
+
+
+def _driver_clear(seat, axis, mans, skip=()):
+    """Nothing but the screw's own clearance parts on the line from the head out palmar (DRIVER_REACH_MM)."""
+    seat, axis = np.asarray(seat, float), np.asarray(axis, float)
+    for n, m in mans.items():
+        if n in skip:
+            continue
+        for a, b in solid_runs(m, seat, axis, reach=DRIVER_REACH_MM + 5.0):
+            if b > -DRIVER_REACH_MM and a < -0.05:        # solid behind the head, towards the driver
+                return False
+    return True
+
+
+@pytest.fixture(scope="module")
+def v2_set(tmp_path_factory):
+    """The paper design with the v2 digits: (design, {name: Part}, the exported folder)."""
+    from handcad.export.folder import export_set
+    from handcad.export.writers import DEFAULT_WRITERS
+    from handcad.parts import build_parts
+    design = dz.paper_design()
+    parts = build_parts(design, PartParams(digits_version=2))
+    out = tmp_path_factory.mktemp("v2") / "paper"
+    export_set(design, out, parts=parts, writers=DEFAULT_WRITERS)      # refuses a set whose checks fail
+    return design, {p.name: p for p in parts}, out
+
+
+@pytest.fixture(scope="module")
+def paper(v2_set):
+    design, parts, _ = v2_set
+    return design, parts, manifold(parts["palm_upper"].shape)
+
+
+OPEN_GAPS = {("overhang", "palm_lower"), ("overhang", "palm_upper"), ("assembly", "")}
+
+
+def test_the_v2_paper_set_passes_every_check_but_the_palms_named_gaps(v2_set):
+    _, parts, out = v2_set
+    checks = json.loads((out / "manifest.json").read_text())["checks"]
+    assert checks["n_failed"] == 0
+    assert {(r["name"], ",".join(r["parts"])) for r in checks["checks"] if r.get("gap")} <= OPEN_GAPS
+    rows = {(r["name"], tuple(r["parts"])): r for r in checks["checks"]}
+    for f in FINGERS:       # the base joint bends first: notched strip, PET rails (issue 13's items 6)
+        assert rows[("base_bends_first", (f,))]["ok"] and rows[("stiffness_ratio", (f,))]["figure"] <= 0.6
+    tl = [r for r in checks["checks"] if r["name"] == "tendon_length_abduction"]
+    assert tl and all(r["ok"] and r["figure"] <= 0.3 for r in tl)      # the cable down the abduction axis
+    assert all(p.meta.get("version") == 2 for n, p in parts.items() if n.startswith(("index_", "thumb_link")))
+
+
+def test_a_base_joint_notched_as_before_would_not_bend_first():
+    """Broken input: the strip notched to half its width at the base (the first v2 figure): K_base / K_distal
+    above the statics bound 0.218 x r_base / r_distal (equal arms), as the export's base_bends_first measured."""
+    from handcad.check.limits import BASE_FIRST_FRACTION, DISTAL_LATER_FRACTION
+    from handcad.parts.digits.joints import joint_figures
+    from handcad.parts.digits.params import DigitParams
+    from handcad.parts.digits.plan import finger_plan
+    from handcad.core.catalogue import load_hardware
+    d = dz.paper_design()
+    jr = d.joint_ranges
+    bound = (DISTAL_LATER_FRACTION * (jr.finger_distal[1] - jr.finger_distal[0])) / (
+        BASE_FIRST_FRACTION * (jr.finger_proximal[1] - jr.finger_proximal[0]))
+
+    def ratio(dp):
+        lay = finger_plan(d, "index", PartParams(), load_hardware(), dp)
+        k = {n: joint_figures(lay.sec, dp, j)["stiffness_n_mm_per_rad"] for n, j in lay.joints.items()}
+        return k["base"] / k["distal"]
+    assert ratio(DigitParams()) < bound < ratio(DigitParams().with_(base_notch_ratio=0.5))
+
+
+@pytest.mark.parametrize("finger", FINGERS)
+def test_each_finger_is_screwed_into_its_socket(paper, finger):
+    design, parts, palm = paper
+    recs = _palm_screws(parts, finger)
+    assert len(recs) == 2
+    mans = _mans(parts, finger, parts["palm_upper"].shape)
+    for rec in recs:
+        m = measure_screw(rec, mans)
+        s = rec["screw"]
+        assert _stack_ok(rec, m), (rec["id"], m, s["engagement_min_mm"], s["tip_clearance_min_mm"], s["floor_min_mm"])
+
+
+def test_a_socket_without_its_pilots_is_refused(paper):
+    """Broken input: the pilots filled (the palm as if drawn without them): the screw's tip meets the wall's
+    face (its tip clearance below the rule)."""
+    design, parts, _ = paper
+    finger = "index"
+    plugs = [cylinder(r["screw"]["pilot_d_mm"] / 2 + 0.05, np.asarray(r["screw"]["seat"]),
+                      np.asarray(r["screw"]["seat"]) + 20.0 * np.asarray(r["screw"]["axis"])) for r in _palm_screws(parts, finger)]
+    link0 = [parts[f"{finger}_link0_{h}"].shape for h in ("palmar", "dorsal")]
+    solid = cut(fuse(parts["palm_upper"].shape, *plugs), *link0)
+    mans = _mans(parts, finger, solid)
+    assert not any(_stack_ok(r, measure_screw(r, mans)) for r in _palm_screws(parts, finger))
+
+
+def test_a_driver_reaches_every_palm_screw(paper):
+    design, parts, _ = paper
+    others = {n: manifold(p.shape) for n, p in parts.items()
+              if p.body == "palm" or n.startswith("thumb") or n.endswith(("link1_palmar", "link1_pad"))}
+    for f in FINGERS:
+        own = {f"{f}_link0_palmar", f"{f}_link0_dorsal", f"{f}_flexure", f"{f}_pet"}
+        for rec in _palm_screws(parts, f):
+            s = rec["screw"]
+            assert _driver_clear(s["seat"], s["axis"], others, skip=own), rec["id"]
+
+
+def test_a_socket_closed_on_the_palmar_side_blocks_the_driver(paper):
+    """Broken input: a 2 mm wall across the socket's palmar opening, joining its side walls."""
+    from handcad.parts.digits import finger_interface
+    design, parts, _ = paper
+    face = finger_interface(design, "index")
+    (x0, y0, z0), (x1, _, z1) = face["socket_box"]
+    w, c = PartParams().palm_wall, face["socket_clearance_mm"]
+    wall = transform(box(x0 - w, x1 + w, y0 - 2.0, y0 + c + 0.5, z0, z1), np.asarray(face["frame"], float))
+    blocked = {"palm_upper": manifold(fuse(parts["palm_upper"].shape, wall))}
+    for rec in _palm_screws(parts, "index"):
+        assert not _driver_clear(rec["screw"]["seat"], rec["screw"]["axis"], blocked)
+
+
+@pytest.mark.parametrize("finger", FINGERS)
+def test_link0_slides_into_its_socket(paper, finger):
+    """Link 0 and its socket: no overlap, and the closest approach within the printers' slide fit; the socket is
+    open above (link 0 goes in from above: nothing of the palm over its box)."""
+    from handcad.parts.digits import finger_interface
+    design, parts, palm = paper
+    face = finger_interface(design, finger)
+    c = face["socket_clearance_mm"]
+    for h in ("palmar", "dorsal"):
+        m = manifold(parts[f"{finger}_link0_{h}"].shape)
+        assert (m ^ palm).volume() < 1e-3
+        assert m.min_gap(palm, 1.0) <= c + 0.02
+    T = np.asarray(face["frame"], float)
+    (x0, y0, _), (x1, y1, z1) = face["socket_box"]
+    above = manifold(transform(box(x0 + 0.01, x1 - 0.01, y0 + 0.01, y1 - 0.01, z1, z1 + 40.0), T))
+    assert (above ^ palm).volume() < 1e-3
+
+
+def test_the_thumbs_link2_splits_into_convex_pieces_for_the_simulation(paper):
+    """physics.meshes._split cuts link 2 (bent at theta_4t) on its recorded miter plane into the pieces MuJoCo's
+    convex hulls are taken of (manifold3d's split: no networkx); their volumes sum to the part's."""
+    from handcad.parts.tessellate import tessellate
+    from handcad.physics.meshes import _split
+    _, parts, _ = paper
+    for n in ("thumb_link2_palmar", "thumb_link2_dorsal"):
+        mesh = tessellate(parts[n].shape)
+        pieces = _split(mesh, parts[n].meta["convex_split"])
+        assert len(pieces) == 2 and all(p.is_watertight for p in pieces)
+        assert sum(p.volume for p in pieces) == pytest.approx(mesh.volume, rel=1e-3)
+
+
+def test_export_refuses_an_unknown_digits_version_before_any_work(tmp_path):
+    from clitools import one_error_line, run
+    out = tmp_path / "x"
+    r = run("export", "--params", "paper", "--digits", "3", "--out", out)
+    line = one_error_line(r, 2, "--digits", "3", "<= 2")
+    assert line and not out.exists()
+    from handcad.core.errors import InputError
+    with pytest.raises(InputError, match="params.digits_version"):
+        PartParams(digits_version=3).check()
