@@ -196,3 +196,18 @@ def test_export_refuses_an_unknown_digits_version_before_any_work(tmp_path):
     from handcad.core.errors import InputError
     with pytest.raises(InputError, match="params.digits_version"):
         PartParams(digits_version=3).check()
+
+
+def test_the_v2_fingers_bend_their_base_first_in_simulation(v2_set):
+    """Fig. 7e in MuJoCo on the v2 fingers (the model from the v2 parts: their flexure records, the 4.7 mm arm
+    at both joints): closing freely, each base reaches half its range before its distal joint a tenth. With the
+    strip notched to 0.2 (K ratio 0.197, inside the statics bound 0.218) the simulated distal joint got there
+    first; 0.15 (0.159) leaves the margin the links' inertia takes."""
+    from handcad.physics import model as PM
+    from handcad.physics import simulate as SIM
+    from handcad.physics.scene import Scene
+    _, _, out = v2_set
+    sm = PM.build(out)
+    fo = SIM.flexion_order(sm, {"cylinder": Scene(sm, "cylinder")}, SIM.protocol(True))
+    assert set(fo) == set(FINGERS)
+    assert all(v["proximal_first"] and v["proximal_half_s"] < v["distal_tenth_s"] for v in fo.values()), fo

@@ -32,10 +32,11 @@ class DigitParams:
     gap_thumb: float = 6.0                # free flexure length, thumb flexion joint (90 deg)
     wedge_apex_depth: float = 1.8         # a joint's palmar faces stay square this far below the strip, then open as a
                                           # wedge (< g / theta - t_tpu / 2: the bent strip's centre of curvature)
-    base_notch_ratio: float = 0.2         # TPU width at the base joint / elsewhere: with equal cable moment arms at
+    base_notch_ratio: float = 0.15        # TPU width at the base joint / elsewhere: with equal cable moment arms at
                                           # both joints the base must be < 0.218 x as stiff as the distal joint to
                                           # reach half its range before the distal one reaches a tenth (check
-                                          # base_bends_first); 0.5 gave 0.42, 0.2 gives about 0.2
+                                          # base_bends_first); 0.5 gave 0.42, 0.2 gives 0.197 (statics passes, the
+                                          # simulated close does not: the links' inertia), 0.15 gives 0.159
     pet_rail: float = 0.8                 # PET side rails left across the base joint (each)
     pet_relief_corner: float = 0.5        # corner radius of the PET relief window
     stiffness_ratio_max: float = 0.6      # K_base / K_distal, the base joint bends first
