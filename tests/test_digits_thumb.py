@@ -187,7 +187,10 @@ def test_records_and_stiffness(built):
     assert set(parts) <= joined
     fl = parts["thumb_flexure"].meta["flexures"]
     assert len(fl) == 1 and fl[0]["joint"] == "flexion" and fl[0]["pet_strain"] <= fl[0]["pet_strain_limit"]
-    assert all(p.meta["cable_moment_arm_mm"] == pytest.approx(5.7) for p in parts.values())
+    # the channel at its section's place (arm 5.7 mm), or moved in where the root's bend needs the wall
+    # (thumbplan.root_wall): the arm is the plan's, one figure on every part, at most 5.7
+    arms = {p.meta["cable_moment_arm_mm"] for p in parts.values()}
+    assert len(arms) == 1 and 4.5 < arms.pop() <= 5.7 + 1e-9
 
 
 def test_theta_2t_printability_limit():

@@ -211,3 +211,36 @@ def test_the_v2_fingers_bend_their_base_first_in_simulation(v2_set):
     fo = SIM.flexion_order(sm, {"cylinder": Scene(sm, "cylinder")}, SIM.protocol(True))
     assert set(fo) == set(FINGERS)
     assert all(v["proximal_first"] and v["proximal_half_s"] < v["distal_tenth_s"] for v in fo.values()), fo
+
+
+def test_the_thumbs_root_bend_keeps_its_wall_under_the_palmar_face(adult_design, monkeypatch):
+    """The cable's bend from the abduction axis into the metacarpal comes onto the channel's line from the
+    palmar side, so past the chimney fin it runs closer under the palmar face than the channel: the plan moves
+    the channel in until that wall is digits.wall (+ margin). Broken input: the channel left where the section
+    puts it (paper and adult: about 0.6 mm; the export measured 0.72 mm on the adult's metacarpal)."""
+    import math
+
+    import handcad.parts.digits.thumbplan as TP
+    from handcad.core.catalogue import load_hardware
+    from handcad.parts.digits.params import DigitParams
+    dp, hw = DigitParams(), load_hardware()
+    for d in (dz.paper_design(), adult_design):
+        assert TP.root_wall(TP.thumb_plan(d, PartParams(), hw, dp)) >= dp.wall + TP.ROOT_WALL_MARGIN_MM - 1e-6
+    monkeypatch.setattr(TP, "ROOT_WALL_MARGIN_MM", -math.inf)
+    for d in (dz.paper_design(), adult_design):
+        assert TP.root_wall(TP.thumb_plan(d, PartParams(), hw, dp)) < dp.wall
+
+
+def test_the_adult_set_builds_with_the_v2_digits(adult_design, tmp_path):
+    """The adult profile (seed 0, as make parts) with --digits 2: every check passes but the palm's named gaps
+    (its wrist bay's overhangs too: the adult's cable servos are in the bay)."""
+    from handcad.export.folder import export_set
+    from handcad.parts import build_parts
+    parts = build_parts(adult_design, PartParams(digits_version=2))
+    m = export_set(adult_design, tmp_path / "adult", parts=parts, step=False)
+    checks = m["checks"]
+    assert checks["n_failed"] == 0
+    assert {(r["name"], ",".join(r["parts"])) for r in checks["checks"] if r.get("gap")} <= OPEN_GAPS | {("overhang", "wrist_bay")}
+    rows = {(r["name"], tuple(r["parts"])): r for r in checks["checks"]}
+    assert all(rows[("base_bends_first", (f,))]["ok"] for f in FINGERS)
+    assert all(r["figure"] <= 0.3 for r in checks["checks"] if r["name"] == "tendon_length_abduction")

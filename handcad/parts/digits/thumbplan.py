@@ -162,7 +162,30 @@ def _cable(lay: ThumbLayout, dp, hw):
                               dp.thumb_bend_radius) if t4 > math.radians(1.0) else None
 
 
-def thumb_plan(design, params, hw, dp) -> ThumbLayout:
+ROOT_WALL_MARGIN_MM = 0.05     # the root bend's wall to the palmar face, over digits.wall (meshing, the check's probes)
+ROOT_WALL_TRIES = 6            # the channel moved in that many times at most
+
+
+def root_wall(lay, n: int = 96) -> float:
+    """The least wall (mm, along -Y in M) between the root bend's bore and the metacarpal's palmar face where the
+    chimney fin does not cover the face: the bend comes onto the channel's line from the palmar side, so just
+    past the fin its bore runs closer to the face than the channel does."""
+    sec, s, c = lay.sec, lay.s, lay.c
+    t_face, t_top, r_bore, r_out = lay.chimney
+    axis, u = np.array([0.0, -c, s]), np.array([0.0, s, c])
+    walls = []
+    for p in arc_points(lay.root_arc, n):
+        if p[1] - r_bore < -sec.half:
+            continue                                     # the bore is out in the fin here
+        q = np.array([0.0, -sec.half, p[2]])             # the face under the bore
+        t, off = q @ axis, q - (q @ axis) * axis
+        if t_face - 2.0 <= t <= t_top and abs(off @ u) <= r_out:
+            continue                                     # the fin covers the face there
+        walls.append(p[1] - r_bore + sec.half)
+    return min(walls, default=math.inf)
+
+
+def thumb_plan(design, params, hw, dp, _depth: int = 0) -> ThumbLayout:
     dp.check()
     th = design.thumb
     if not 0.0 < th.theta_2t <= dp.theta_2t_max_deg:
@@ -185,6 +208,12 @@ def thumb_plan(design, params, hw, dp) -> ThumbLayout:
     lay.s, lay.c, lay.z_bend = math.sin(t2), math.cos(t2), z_b
     _hub(lay, dp, sc, hw)
     _cable(lay, dp, hw)
+    short = dp.wall + ROOT_WALL_MARGIN_MM - root_wall(lay)
+    if short > 1e-6:       # the root's bend runs closer under the palmar face than the channel: move the channel in
+        if _depth >= ROOT_WALL_TRIES:
+            raise InputError("thumb.theta_2t", th.theta_2t, f"the cable's bend from the abduction axis into the "
+                             f"metacarpal leaves less than digits.wall = {dp.wall:g} mm under its palmar face")
+        return thumb_plan(design, params.with_(cable_wall=params.cable_wall + short), hw, dp, _depth + 1)
     _clamps(lay, dp, sc, th)
     need = tendon_need(dp, lay.L, dp.palm_route_length)
     z_min = (lay.bend_arc.end[2] - z_b) / math.cos(math.radians(th.theta_4t)) + 1.0 if lay.bend_arc is not None else 1.0
