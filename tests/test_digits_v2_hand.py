@@ -244,3 +244,41 @@ def test_the_adult_set_builds_with_the_v2_digits(adult_design, tmp_path):
     rows = {(r["name"], tuple(r["parts"])): r for r in checks["checks"]}
     assert all(rows[("base_bends_first", (f,))]["ok"] for f in FINGERS)
     assert all(r["figure"] <= 0.3 for r in checks["checks"] if r["name"] == "tendon_length_abduction")
+
+
+def test_the_exports_screw_checks_measure_every_v2_screw_and_refuse_broken_ones(v2_set):
+    """Without an assembly record, the export still measures every screw the v2 parts record (check.partscrews):
+    all pass on the v2 paper set. Broken inputs: the abduction horn drawn solid (no moulded holes: the hub's screws
+    bottom out in it) and the tension screw recorded as tapped into its block (it passes through: the block is a
+    travelling nut, its tail leaves the block)."""
+    import dataclasses
+
+    import manifold3d
+
+    from handcad.check.limits import Limits
+    from handcad.check.model import load_model, read_manifest
+    from handcad.check.partscrews import parts_screw_checks
+    _, _, out = v2_set
+    model = load_model(out, read_manifest(out))
+    limits = Limits.for_printer(model.printer)
+    rep = parts_screw_checks(model, limits)
+    rows = [r for r in rep.results if r.name.startswith("screw_")]
+    n_screws = len({r.parts[0] for r in rows})
+    assert n_screws == 4 * 7 + 9 and rep.ok, [r for r in rep.results if not r.ok]   # per finger 7, the thumb 9
+    # the horn solid: fill its holes
+    g = model.parts["servo_thumb_abduction"]
+    lo, hi = np.asarray(g.mesh_world.bounds[0]), np.asarray(g.mesh_world.bounds[1])
+    solid = manifold3d.Manifold.cube(tuple(float(v) for v in hi - lo)).translate(tuple(float(v) for v in lo))
+    broken = dataclasses.replace(model, parts=dict(model.parts, servo_thumb_abduction=dataclasses.replace(g, _man=solid)))
+    bad = [r for r in parts_screw_checks(broken, limits).results if not r.ok]
+    assert {r.parts[0] for r in bad} == {"thumb_horn_s1", "thumb_horn_s2"}
+    # the tension screw as a tapped hole
+    blk = model.parts["index_tension_block"]
+    owner = next(n for n, p in model.parts.items()
+                 if any(f.get("id") == "index_tension_block_screw" for f in p.meta.get("fastenings") or []))
+    recs = [dict(f, screw=dict(f["screw"], rule="tap")) if f.get("id") == "index_tension_block_screw" else f
+            for f in model.parts[owner].meta["fastenings"]]
+    g2 = dataclasses.replace(model.parts[owner], meta=dict(model.parts[owner].meta, fastenings=recs))
+    broken = dataclasses.replace(model, parts=dict(model.parts, **{owner: g2}))
+    bad = [r for r in parts_screw_checks(broken, limits).results if not r.ok]
+    assert blk is not None and [(r.name, r.parts[0]) for r in bad] == [("screw_floor", "index_tension_block_screw")]

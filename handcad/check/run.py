@@ -15,6 +15,7 @@ from handcad.check.overhang import overhang_checks
 from handcad.check.part import part_checks
 from handcad.check.report import Report
 from handcad.check.slicer import slicer_checks
+from handcad.check.partscrews import parts_screw_checks
 from handcad.check.stiffness import parts_stiffness_checks
 from handcad.core.catalogue import printer_profile
 from handcad.design import poses as design_poses
@@ -35,8 +36,9 @@ def run_checks(model: Model, limits: Limits | None = None, poses=design_poses, m
         rep.extend(motion_checks(model, limits, poses))
     rep.extend(overhang_checks(model))
     rep.extend(assembly_checks(model, limits, poses))
-    if not isinstance(model.assembly, dict):         # no record: the joints' stiffness from the parts' own meta
+    if not isinstance(model.assembly, dict):         # no record: the joints' stiffness and the screws from the parts' meta
         rep.extend(parts_stiffness_checks(model, limits))
+        rep.extend(parts_screw_checks(model, limits))
     mark_gaps(rep, isinstance(model.assembly, dict))
     return rep
 

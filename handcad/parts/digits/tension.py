@@ -25,8 +25,10 @@ def tension_records(digit, lay, T, names, dp, ts, body, palmar="link2_palmar", d
     sa = tension_screw(tip, ts, dp)
     sa.clearance = [palmar]
     rec = R.screw_record(T, f"{names['tension_block']}_screw", sa, names, body, f"tension_{digit}", dp,
-                         {"floor_min_mm": 0.0, "travel_mm": round(tip.travel, 4),
-                          "note": "engagement at the slack end of the travel; tip clearance at full tension"})
+                         {"floor_min_mm": 0.0, "travel_mm": round(tip.travel, 4), "rule": "nut",
+                          "note": "the block is a travelling nut: the screw passes through it (its tail into the "
+                                  "bore beyond); engagement at the slack end of the travel; tip clearance at full "
+                                  "tension"})
     cage = [names[palmar], names["flexure"], names["tip_pad"]]
     cap = R.snap_record(T, names["tip_pad"], names["tip_pad"], [names[palmar], names[dorsal]], (0, 0, 1), dp.cap_ridge,
                         body, f"tension_{digit}", {"groove": R.wp(T, (0, 0, tip.groove_z))})

@@ -74,6 +74,11 @@ class V1Digits:
     def entry_point(self, finger, line_xy) -> np.ndarray:
         return np.array([*line_xy, self.bases[finger][2]])
 
+    def horn_holes(self, servo) -> list:
+        """Holes to cut in a servo's horn where a digit is screwed into it (none: the pulleys' screws are not
+        recorded)."""
+        return []
+
 
 class V2Digits(V1Digits):
     version = 2
@@ -83,7 +88,9 @@ class V2Digits(V1Digits):
 
     def __init__(self, design, geoms, params, hw):
         from handcad.parts.digits import finger_interface, thumb_interface
+        from handcad.parts.digits.params import DigitParams
         super().__init__(design, geoms, params, hw)
+        self.dp = DigitParams()
         self.faces = {f: finger_interface(design, f, params, hw) for f in FINGERS}
         self.tface = thumb_interface(design, params, hw)
 
@@ -135,3 +142,21 @@ class V2Digits(V1Digits):
 
     def entry_point(self, finger, line_xy) -> np.ndarray:
         return np.array(self.faces[finger]["entry_point"], float)
+
+    def horn_holes(self, servo) -> list:
+        """The abduction horn's moulded holes under the hub's two screws (the horn's own hole circle, pilot
+        diameter): through the horn's thickness, so a screw's tip clearance is measured to the gear boss below."""
+        if servo != "thumb_abduction":
+            return []
+        from handcad.parts.digits.thumb import frames
+        from handcad.parts.digits.thumbplan import thumb_plan
+        lay = thumb_plan(self.design, self.params, self.hw, self.dp)
+        H = frames(lay)["H"]
+        h, t = lay.hub["height"], self.hw.abduction_servo.horn_thickness_mm
+        out = []
+        for sa in lay.extra_screws:
+            if sa.id.startswith("horn"):
+                x, y = float(sa.seat[0]), float(sa.seat[1])
+                a, b = (H @ np.array([x, y, -h + 0.5, 1.0]))[:3], (H @ np.array([x, y, -h - t, 1.0]))[:3]
+                out.append(cylinder(sa.screw.pilot_d / 2, a, b))
+        return out

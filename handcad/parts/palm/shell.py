@@ -21,6 +21,9 @@ def servo_parts(pp) -> list[Part]:
     parts = []
     for n, p in dict(pp.place, thumb_abduction=pp.abd).items():
         env = transform(sv.envelope(p.spec), p.T)
+        holes = pp.digits.horn_holes(n)              # where the digits screw into the horn (its moulded holes)
+        if holes:
+            env = cut(env, *holes)
         inv = np.linalg.inv(p.T)
         smeta = {"model": p.spec.name, "datasheet": p.spec.datasheet, "mass_g": p.spec.mass_g,
                  "stall_torque_kgfcm": p.spec.stall_torque_kgfcm, "travel_deg": p.spec.travel_deg,
