@@ -8,7 +8,7 @@ set does not hold fails (``fastening``).
 """
 from __future__ import annotations
 
-from handcad.check.record import RecordError, _fastening, _R
+from handcad.check.record import RecordError, read_fastening
 from handcad.check.report import Report
 from handcad.check.screws import screw_geometry
 
@@ -36,7 +36,7 @@ def parts_screw_checks(model, limits) -> Report:
     rep = Report()
     for where, rec in part_screw_records(model):
         try:
-            f = _fastening(_R(rec, where))
+            f = read_fastening(rec, where)
         except RecordError as err:
             rep.add("fastening", (str(rec.get("id", where)),), False, None, "a screw record", "", f"malformed: {err}")
             continue

@@ -250,6 +250,12 @@ def _fastening(r: _R) -> Fastening:
     return Fastening(**f)
 
 
+def read_fastening(raw, path: str) -> Fastening:
+    """One fastening record (a dict) read as :func:`read_assembly` reads each of a record's; ``path`` names it in
+    a :class:`RecordError`."""
+    return _fastening(_R(raw, path))
+
+
 def _anchor(r: _R | None) -> Anchor | None:
     if r is None:
         return None

@@ -13,9 +13,9 @@ from handcad.check.model import Model, load_model, read_manifest
 from handcad.check.motion import motion_checks
 from handcad.check.overhang import overhang_checks
 from handcad.check.part import part_checks
+from handcad.check.partscrews import parts_screw_checks
 from handcad.check.report import Report
 from handcad.check.slicer import slicer_checks
-from handcad.check.partscrews import parts_screw_checks
 from handcad.check.stiffness import parts_stiffness_checks
 from handcad.core.catalogue import printer_profile
 from handcad.design import poses as design_poses

@@ -14,8 +14,6 @@ pulley may sit off its cable line.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from handcad.design.profile import FINGERS
@@ -28,7 +26,6 @@ def carried(design, geoms, params, hw):
 
 
 class V1Digits:
-    version = 1
     pulley_offsets_mm = (0.0,)          # the cable leaves the pulley's groove straight up its line
 
     def __init__(self, design, geoms, params, hw):
@@ -39,8 +36,11 @@ class V1Digits:
         self.tg = thumb_geom(design, params, hw)
 
     def excursions(self) -> dict:
+        """(moment arm, excursion) per cable servo (:func:`handcad.parts.palm.layout.excursions`) from the
+        shells' channel offsets (a finger's base joint has the larger arm: ``channel_y_base``)."""
         from handcad.parts.palm.layout import excursions
-        return excursions(self.design, self.geoms, self.tg)
+        arms = {f: (-g.channel_y_base, -g.channel_y) for f, g in self.geoms.items()}
+        return excursions(self.design, arms, -self.tg.channel_y)
 
     def hub(self) -> tuple[float, float, float]:
         from handcad.parts.thumb import hub_radius
@@ -81,7 +81,6 @@ class V1Digits:
 
 
 class V2Digits(V1Digits):
-    version = 2
     # the pulley's groove may sit this far off its cable line (nearest first): the cable leaves the groove's
     # side towards the line and runs up to it slanted, in the groove plane
     pulley_offsets_mm = (0.0, 0.5, 1.0, 1.5, 2.0)
@@ -95,17 +94,11 @@ class V2Digits(V1Digits):
         self.tface = thumb_interface(design, params, hw)
 
     def excursions(self) -> dict:
-        """(moment arm, excursion) mm per cable servo: the arm x joint travel summed over the cable's flexures (a
-        v2 digit's channel lies at one distance from the strip's neutral plane: ``moment_arm_mm``, at every
-        joint). Ring and pinky share a servo: the larger."""
-        jr = self.design.joint_ranges
-        span = math.radians(jr.finger_proximal[1] - jr.finger_proximal[0]) + math.radians(jr.finger_distal[1] - jr.finger_distal[0])
-        fin = lambda f: self.faces[f]["moment_arm_mm"] * span
-        out = {f: (self.faces[f]["moment_arm_mm"], fin(f)) for f in ("index", "middle")}
-        out["ring_pinky"] = (self.faces["ring"]["moment_arm_mm"], max(fin("ring"), fin("pinky")))
-        arm = self.tface["moment_arm_mm"]
-        out["thumb_flexion"] = (arm, arm * math.radians(jr.thumb_flexion[1] - jr.thumb_flexion[0]))
-        return out
+        """As V1's from the v2 digits' ``moment_arm_mm``: a v2 channel lies at one distance from the strip's
+        neutral plane, the same arm at every joint."""
+        from handcad.parts.palm.layout import excursions
+        arms = {f: (face["moment_arm_mm"],) * 2 for f, face in self.faces.items()}
+        return excursions(self.design, arms, self.tface["moment_arm_mm"])
 
     def hub(self) -> tuple[float, float, float]:
         t = self.tface

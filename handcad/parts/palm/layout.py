@@ -66,15 +66,16 @@ def cable_lines(design, geoms) -> dict[str, np.ndarray]:
     return out
 
 
-def excursions(design, geoms, tg) -> dict[str, tuple[float, float]]:
+def excursions(design, arms: dict, thumb_arm: float) -> dict[str, tuple[float, float]]:
     """(base joint's moment arm, excursion) mm per cable servo: sum of arm x joint travel over the cable's
-    flexures (a finger's base joint has the larger arm: ``channel_y_base``)."""
+    flexures; ``arms`` {finger: (base joint's arm, distal joint's arm)}, ``thumb_arm`` the thumb flexion's.
+    Ring and pinky share a servo: the larger excursion."""
     jr = design.joint_ranges
-    fin = lambda g: (-g.channel_y_base * math.radians(jr.finger_proximal[1] - jr.finger_proximal[0])
-                     - g.channel_y * math.radians(jr.finger_distal[1] - jr.finger_distal[0]))
-    out = {f: (-geoms[f].channel_y_base, fin(geoms[f])) for f in ("index", "middle")}
-    out["ring_pinky"] = (-geoms["ring"].channel_y_base, max(fin(geoms["ring"]), fin(geoms["pinky"])))
-    out["thumb_flexion"] = (-tg.channel_y, -tg.channel_y * math.radians(jr.thumb_flexion[1] - jr.thumb_flexion[0]))
+    fin = lambda f: (arms[f][0] * math.radians(jr.finger_proximal[1] - jr.finger_proximal[0])
+                     + arms[f][1] * math.radians(jr.finger_distal[1] - jr.finger_distal[0]))
+    out = {f: (arms[f][0], fin(f)) for f in ("index", "middle")}
+    out["ring_pinky"] = (arms["ring"][0], max(fin("ring"), fin("pinky")))
+    out["thumb_flexion"] = (thumb_arm, thumb_arm * math.radians(jr.thumb_flexion[1] - jr.thumb_flexion[0]))
     return out
 
 
