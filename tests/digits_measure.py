@@ -74,25 +74,14 @@ def measure_screw(rec, mans: dict) -> dict:
     return {"engagement": float(np.sort(eng)[2]), "tip_clearance": tip_clr, "floor": floor, "head_wall": float(np.median(head))}
 
 
-def tendon_polyline(seg, arc_steps=12):
-    """The tendon segment's points (world), each guide's arc sampled (a guide sits at the first point of its bend;
-    the bend ends at the next point)."""
+def tendon_polyline(seg):
+    """The tendon segment's centre line (world) as the checks follow it (handcad.check.cable.path): a guide sits at
+    the corner of the path's polyline, the cable's centre line on an arc of the guide's radius + cable_d / 2
+    inscribed there (a guide at the segment's first point, its mouth, has no corner)."""
+    from handcad.check.cable import path
     pts = [np.asarray(p["p"], float) for p in seg["points"]]
-    out = []
-    for i, p in enumerate(seg["points"]):
-        out.append(pts[i])
-        g = p.get("guide")
-        if g is None or i + 1 >= len(pts):
-            continue
-        c, ax = np.asarray(g["centre"], float), np.asarray(g["axis"], float)
-        v0, v1 = pts[i] - c, pts[i + 1] - c
-        if abs(np.linalg.norm(v0) - g["radius_mm"]) > 1e-3:
-            continue                                  # a mouth: no arc to follow
-        ang = math.atan2(np.dot(np.cross(v0, v1), ax), np.dot(v0, v1))
-        for k in range(1, arc_steps):
-            t = ang * k / arc_steps
-            out.append(c + v0 * math.cos(t) + np.cross(ax, v0) * math.sin(t) + ax * np.dot(ax, v0) * (1 - math.cos(t)))
-    return out
+    radii = [None if p.get("guide") is None else p["guide"]["radius_mm"] + seg["cable_d_mm"] / 2 for p in seg["points"]]
+    return list(path(pts, radii)[0])
 
 
 def path_overlap(points, mans, r=0.2):

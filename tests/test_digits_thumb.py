@@ -118,8 +118,11 @@ def test_cable_down_the_abduction_axis(built):
     d, parts, mans = built
     seg = parts["thumb_link1_palmar"].meta["tendon_segment"]
     p0, p1 = (np.array(seg["points"][i]["p"]) for i in (0, 1))
-    assert np.allclose(p0[:2], 0.0, atol=1e-6) and np.allclose(p1[:2], 0.0, atol=1e-6)   # on the axis: abduction
-    it = thumb_interface(d)                                                                # turns about the cable
+    # the mouth on the axis (abduction turns about the cable there); the line then runs down the bore to the bend's
+    # corner, taut against its inner wall: off the axis by the bore's play at most
+    play = parts["thumb_link1_palmar"].meta["channel_diameter_mm"] / 2 - seg["cable_d_mm"] / 2
+    assert np.allclose(p0[:2], 0.0, atol=1e-6) and np.linalg.norm(p1[:2]) <= play + 1e-6
+    it = thumb_interface(d)
     c = math.cos(math.radians(d.thumb.theta_2t))
     assert it["chimney_top"][2] == pytest.approx(5.0 / c + DP.chimney_height, abs=1e-3)
     assert np.allclose(p0, it["chimney_top"], atol=1e-3)

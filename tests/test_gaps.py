@@ -1,4 +1,5 @@
-"""handcad.check.gaps: a known gap covers only its check and its parts, and never a set with an assembly record."""
+"""handcad.check.gaps: a known gap covers only its check and its parts, and a set with an assembly record only when
+it says record = true."""
 from handcad.check.gaps import known_gaps, mark_gaps
 from handcad.check.report import Report, gap_lines
 
@@ -38,10 +39,14 @@ def test_only_gaps_left_is_ok_but_not_passed():
     assert "palm_lower 12 mm2" in line and "issue 14" in line
 
 
-def test_no_gap_for_a_set_with_an_assembly_record():
+def test_no_gap_for_a_set_with_an_assembly_record_unless_it_says_record():
     rep = _report()
     mark_gaps(rep, has_record=True, gaps=GAPS)
     assert not rep.open_gaps() and len(rep.failures()) == 4
+    rep = _report()
+    mark_gaps(rep, has_record=True, gaps=known_gaps({"gap": [{"check": "overhang", "parts": ["palm_*"], "issue": 14,
+                                                             "why": "supports", "record": True}]}))
+    assert [(r.name, r.parts) for r in rep.open_gaps()] == [("overhang", ("palm_lower",))] and len(rep.failures()) == 3
 
 
 def test_shipped_gaps_name_their_issue():

@@ -46,6 +46,7 @@ def fastening_checks(model, assembly, limits, unknown: set) -> tuple[Report, dic
     """Every fastening's own rows, and whether each passed (for the retention graph)."""
     rep, passed = Report(), {}
     box = _set_box(model)
+    screws = {f.id: f.screw for f in assembly.fastenings if f.kind == "screw"}
     for f in assembly.fastenings:
         own = Report()
         if any(p in unknown for p in (*f.joins, *FA.fastened_parts(f))):
@@ -56,7 +57,7 @@ def fastening_checks(model, assembly, limits, unknown: set) -> tuple[Report, dic
         elif f.kind == "snap":
             own.extend(FA.snap_check(f, model, limits))
         elif f.kind == "captive":
-            own.extend(FA.captive_check(f, model, limits))
+            own.extend(FA.captive_check(f, model, limits, screws.get(f.captive.get("held_by", ""))))
         passed[f.id] = own.ok
         rep.extend(own)
     return rep, passed

@@ -26,9 +26,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from handcad.check.probe import Local, box_of, cut_volume, union
+from handcad.check.probe import Local, box_of, cut_volume, cylinder, union
 from handcad.check.report import Report
 
+CAPTIVE_SUBSTEPS = 4        # a captive part moves out in steps of this fraction of its extent
 AXES = {"+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -1, 0), "+z": (0, 0, 1), "-z": (0, 0, -1)}
 
 
@@ -79,10 +80,13 @@ def step_checks(model, assembly) -> Report:
     return rep
 
 
-def captive_check(f, model, limits) -> Report:
+def captive_check(f, model, limits, held_by=None) -> Report:
+    """The part cannot leave its cage along any axis direction; ``held_by``: the record's screw through it (its
+    shank, d from the seat to the tip, is part of the cage: a block on its tension screw)."""
     rep, c = Report(), f.captive
     part = model.parts[c["part"]].manifold
-    cage = union([model.parts[n].manifold for n in c["cage"]])
+    cage = union([model.parts[n].manifold for n in c["cage"]]
+                 + ([cylinder(held_by.seat, held_by.tip, held_by.d / 2)] if held_by is not None else []))
     plo, phi = (np.array(v) for v in (part.bounding_box()[:3], part.bounding_box()[3:]))
     clo, chi = (np.array(v) for v in (cage.bounding_box()[:3], cage.bounding_box()[3:]))
     ext = phi - plo
@@ -93,11 +97,13 @@ def captive_check(f, model, limits) -> Report:
         k = int(np.argmax(np.abs(d)))
         clear = (chi[k] - plo[k]) if d[k] > 0 else (phi[k] - clo[k])   # travel until past the cage's box
         n = int(min(max(np.ceil(clear / max(ext[k], 1e-3)), 1), limits.captive_steps_max))
-        path = union([part.translate(tuple(d * ext[k] * (i + 1))) for i in range(n)])
+        # in quarter steps of its extent: a screw through the part (inside its own extent) stops it too
+        path = union([part.translate(tuple(d * ext[k] * (i + 1) / CAPTIVE_SUBSTEPS)) for i in range(n * CAPTIVE_SUBSTEPS)])
         if cut_volume(path, cage) <= tol:
             free.append(label)
     rep.add("captive", (f.id, c["part"]), not free, len(free), 0, "free directions",
-            f"in {', '.join(c['cage'])}" + (f": comes out along {', '.join(free)}" if free else ""))
+            f"in {', '.join(c['cage'])}" + (f" on its screw {c['held_by']}" if held_by is not None else "")
+            + (f": comes out along {', '.join(free)}" if free else ""))
     return rep
 
 

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from handcad.check.record import RecordError, read_fastening
 from handcad.check.report import Report
+from handcad.core.partset import HOSTS
 from handcad.check.screws import screw_geometry
 
-HOSTS = {"palm_back": "palm_upper"}     # a digit's outside part -> the part of the set that is it
 
 
 def _hosted(rec: dict) -> dict:

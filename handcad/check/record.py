@@ -19,11 +19,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from handcad.core.errors import HandcadError
+from handcad.core.partset import NO_RECORD
 
-ABSENT = "absent"                  # Model.assembly when the manifest has no "assembly" key
+ABSENT = NO_RECORD                 # Model.assembly when the manifest has no "assembly" key
 SCREW_RULES = ("tap", "horn", "nut", "insert")
-KINDS = ("screw", "snap", "captive", "horn")
-JOINTS = ("base", "distal")
+KINDS = ("screw", "snap", "captive", "horn", "pin", "bag")   # pin: a printed pin through both parts; bag: the servo's
+#                                                             # accessory-bag screws (its tabs), not measured
+JOINTS = ("base", "distal", "flexion")     # flexion: the thumb's one joint
 
 
 class RecordError(HandcadError):
@@ -139,7 +141,7 @@ class Fastening:
     step: str
     screw: Screw | None = None
     snap: dict | None = None          # part, host (tuple), pull, min_overlap_mm, body
-    captive: dict | None = None       # part, cage (tuple), body
+    captive: dict | None = None       # part, cage (tuple), body, held_by (a screw's id through the part, or "")
 
 
 @dataclass(frozen=True)
@@ -244,9 +246,10 @@ def _fastening(r: _R) -> Fastening:
                      "min_overlap_mm": s.num("min_overlap_mm", positive=True), "body": s.name("body")}
     elif kind == "captive":
         c = r.sub("captive")
-        f["captive"] = {"part": c.name("part"), "cage": c.names("cage", allow_one=True), "body": c.name("body")}
+        f["captive"] = {"part": c.name("part"), "cage": c.names("cage", allow_one=True), "body": c.name("body"),
+                        "held_by": str(c.get("held_by") or "")}
     elif len(f["joins"]) < 2:
-        raise RecordError(r.at("joins"), f["joins"], "a horn joins the servo and its pulley or hub")
+        raise RecordError(r.at("joins"), f["joins"], f"a {kind} joins two parts or more")
     return Fastening(**f)
 
 

@@ -11,7 +11,7 @@ pseudo-rigid-body model, K = sum E I / L).
 ``stiffness_ratio`` per digit with both joints: K_base / K_distal <= :data:`~handcad.check.limits.STIFFNESS_RATIO_MAX`
 (the base joint is the softer one).
 
-``base_bends_first`` (a set without an assembly record: the v1 fingers, one cable channel with the moment arm
+``base_bends_first`` (with or without an assembly record: one cable channel with the moment arm
 r_base at the base joint and r_distal at the distal one, the shells' ``base_moment_arm_mm`` and
 ``cable_moment_arm_mm``, which the ``cable_channel`` probe checks are built): closing freely, each joint stops
 where T r = K q, so the base reaches :data:`~handcad.check.limits.BASE_FIRST_FRACTION` of its range before the
@@ -55,7 +55,10 @@ def joint_layers(fx, model, moduli: dict) -> tuple[list, list]:
 
 
 def stiffness_checks(model, assembly, limits) -> Report:
-    return _stiffness(model, assembly, limits)[0]
+    """The record's flexures: ``stiffness``, ``stiffness_ratio`` and ``base_bends_first`` (the shells' moment arms)."""
+    rep, K = _stiffness(model, assembly, limits)
+    base_first_rows(model, K, rep)
+    return rep
 
 
 def _stiffness(model, assembly, limits) -> tuple[Report, dict]:

@@ -16,3 +16,22 @@ ENTRY_MIN_ANGLE_DEG = 15.0                        # a cable meets the face of it
 def is_deformable(part) -> bool:
     """Does a part (a built part, or a part read back) bend with the joints? Its family, or its meta says so."""
     return part.family in DEFORMABLE_FAMILIES or bool(part.meta.get("deformable"))
+
+NO_RECORD = "absent"          # a part set without an assembly record (the manifest has no "assembly" key)
+HOSTS = {"palm_back": "palm_upper"}     # a digit's outside part -> the part of the set that is it
+
+
+def fastener_counts(meta: dict, quantity: int = 1) -> dict[str, int]:
+    """The screws a part receives, as the BOM counts and names them: ``"screw:<key>:<length>"`` -> count, from
+    ``meta["fasteners"]`` ({key: n}) and ``meta["fastener_lengths"]`` ({key: {length: n}}); a screw whose
+    length the part does not give is ``"screw:<key>:0"`` (the catalogue's default length)."""
+    out = {}
+    lengths = meta.get("fastener_lengths") or {}
+    for key, n in (meta.get("fasteners") or {}).items():
+        by_len = {float(L): m for L, m in (lengths.get(key) or {}).items()}
+        for L, m in by_len.items():
+            out[f"screw:{key}:{L:g}"] = out.get(f"screw:{key}:{L:g}", 0) + m * quantity
+        rest = n - sum(by_len.values())
+        if rest > 0:
+            out[f"screw:{key}:0"] = out.get(f"screw:{key}:0", 0) + rest * quantity
+    return out

@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass
 from handcad.core import templates
 from handcad.core.catalogue import material
 from handcad.core.errors import HandcadError
+from handcad.core.partset import fastener_counts
 
 COLUMNS = ("item", "kind", "material", "quantity", "unit_volume_cm3", "unit_mass_g", "slicer_mass_g",
            "unit_cost_usd", "total_mass_g", "total_cost_usd", "in_hand", "source", "date")
@@ -37,6 +38,9 @@ class Row:
     in_hand: bool          # counts towards the hand's mass (not the controller or supply)
     source: str
     date: str
+    key: str = ""          # what the assembly record's steps call it (not a CSV column): the part's name,
+                           # "servo:<model>", "screw:<key>:<length or 0>", "tendon:<digit>", "sheet:pet",
+                           # "controller", "supply"
 
 
 def printed_mass_g(volume_mm3: float, area_mm2: float, mat: dict) -> float:
@@ -64,10 +68,10 @@ def _material(name: str) -> dict:
         raise HandcadError(f"bom: templates/materials.toml [{name}] lacks {err}") from None
 
 
-def _row(item, kind, material, qty, vol_cm3, mass_g, cost_usd, in_hand, source, date, slicer=None) -> Row:
+def _row(item, kind, material, qty, vol_cm3, mass_g, cost_usd, in_hand, source, date, slicer=None, key="") -> Row:
     used = slicer if slicer is not None else mass_g
     return Row(item, kind, material, qty, vol_cm3, mass_g, slicer, cost_usd, qty * used, qty * cost_usd,
-               in_hand, source, date)
+               in_hand, source, date, key or item)
 
 
 def build(parts, stats: dict[str, dict], hardware, tendons_mm: dict[str, float], slicer: dict | None = None) -> list[Row]:
@@ -96,29 +100,26 @@ def build(parts, stats: dict[str, dict], hardware, tendons_mm: dict[str, float],
         grams = (slicer or {}).get(p.name, {}).get("grams")
         cost = (grams if grams is not None else mass) / 1000.0 * mat["cost_per_kg_usd"]
         rows.append(_row(p.name, "printed", p.material, p.quantity, st["volume_mm3"] / 1000.0, mass, cost, True,
-                         mat["source"], mat["date"], grams))
+                         mat["source"], mat["date"], grams, key=p.name))
     # bought items
     specs = [hardware.cable_servo] * 4 + [hardware.abduction_servo]   # index, middle, ring+pinky, thumb x2
     by_key = {s.key: s for s in specs}
     for key, n in sorted(Counter(s.key for s in specs).items()):
         spec, pr = by_key[key], prices["servo"][key]
         rows.append(_row(f"servo {spec.name}", "bought", "-", n, 0.0, spec.mass_g, pr["price_usd"], True,
-                         f"{pr['source']}; mass: {spec.datasheet}", pr["date"]))
+                         f"{pr['source']}; mass: {spec.datasheet}", pr["date"], key=f"servo:{spec.name}"))
     ctl_model = templates.load("controller")["controller"]["model"]
     pr = prices["controller"][ctl_model]
-    rows.append(_row(pr["name"], "bought", "-", 1, 0.0, pr["mass_g"], pr["price_usd"], False, pr["source"], pr["date"]))
+    rows.append(_row(pr["name"], "bought", "-", 1, 0.0, pr["mass_g"], pr["price_usd"], False, pr["source"], pr["date"],
+                     key="controller"))
     pr = prices["supply"]
-    rows.append(_row(pr["name"], "bought", "-", 1, 0.0, pr["mass_g"], pr["price_usd"], False, pr["source"], pr["date"]))
+    rows.append(_row(pr["name"], "bought", "-", 1, 0.0, pr["mass_g"], pr["price_usd"], False, pr["source"], pr["date"],
+                     key="supply"))
     screws = {}            # (key, length mm or 0: the part gives none) -> count
     for p in parts:
-        lengths = p.meta.get("fastener_lengths") or {}
-        for key, n in p.meta.get("fasteners", {}).items():
-            by_len = {float(L): m for L, m in (lengths.get(key) or {}).items()}
-            for L, m in by_len.items():
-                screws[(key, L)] = screws.get((key, L), 0) + m * p.quantity
-            rest = n - sum(by_len.values())
-            if rest > 0:
-                screws[(key, 0.0)] = screws.get((key, 0.0), 0) + rest * p.quantity
+        for item, n in fastener_counts(p.meta, p.quantity).items():
+            _, key, length = item.split(":")
+            screws[(key, float(length))] = screws.get((key, float(length)), 0) + n
     bag = prices["servo_bag"]
     sizes = templates.load("hardware").get("screw", {})
     for (key, length), n in sorted(screws.items()):
@@ -128,10 +129,10 @@ def build(parts, stats: dict[str, dict], hardware, tendons_mm: dict[str, float],
             if length > 0:         # a screw chosen from its standard length series for its stack (the digits)
                 name = f"M{float(sizes[key]['nominal_mm']):g} x {length:g} mm socket-head screw (ISO 4762), stainless"
             rows.append(_row(name, "bought", "steel", n, 0.0, pr["mass_g"], pr["price_usd"], True,
-                             pr["source"], pr["date"]))
+                             pr["source"], pr["date"], key=f"screw:{key}:{length:g}"))
         elif key in bag:           # comes in the servo's accessory bag: counted, not bought
             rows.append(_row(bag[key]["name"], "bought", "steel", n, 0.0, bag[key]["mass_g"], 0.0, True,
-                             bag[key]["source"], bag[key]["date"]))
+                             bag[key]["source"], bag[key]["date"], key=f"screw:{key}:{length:g}"))
         else:
             raise HandcadError(f"bom: fastener {key!r} has no price in templates/prices.toml [screw] or [servo_bag]")
     cable_key = templates.load("hardware")["defaults"]["cable"]
@@ -140,14 +141,14 @@ def build(parts, stats: dict[str, dict], hardware, tendons_mm: dict[str, float],
         m = (length + allow["cable_margin_mm"]) / 1000.0
         rows.append(_row(f"{pr['name']} tendon {tendon} (m)", "bought", "-", m, 0.0, pr["mass_g_per_m"],
                          pr["price_usd_per_m"], True, f"{pr['source']}; length = routed {length:.0f} mm + "
-                         f"{allow['cable_margin_mm']:.0f} mm margin", pr["date"]))
+                         f"{allow['cable_margin_mm']:.0f} mm margin", pr["date"], key=f"tendon:{tendon}"))
     if pet_area_mm2 > 0:
         pr = prices["sheet"]["pet"]
         area_m2 = pet_area_mm2 * allow["pet_nesting_factor"] / 1e6
         inserts_g = pet_volume_mm3 * pr["density_g_cm3"] / 1000.0       # what ends up in the hand
         rows.append(_row(f"{pr['name']} (m^2, inserts {pet_area_mm2 / 100:.1f} cm^2 x nesting "
                          f"{allow['pet_nesting_factor']:g})", "cut", "pet", area_m2, 0.0, inserts_g / area_m2,
-                         pr["price_usd_per_m2"], True, pr["source"], pr["date"]))
+                         pr["price_usd_per_m2"], True, pr["source"], pr["date"], key="sheet:pet"))
     return rows
 
 

@@ -47,7 +47,7 @@ from handcad.core.catalogue import material, printer_profile
 from handcad.core.errors import HandcadError, InputError
 from handcad.core.frames import side_matrix, sided
 from handcad.core.fileio import json_text, make_temp_dir, preflight, remove_stale, temp_path
-from handcad.core.partset import MATERIALS, PRINTABLE
+from handcad.core.partset import MATERIALS, NO_RECORD, PRINTABLE
 from handcad.core.tolerances import TOLERANCES
 from handcad.design import schema as D
 from handcad.export.assemblies import glb_bytes, write_step
@@ -222,8 +222,9 @@ def export_set(design, out_dir: Path, *, force: bool = False, parts=None, checks
             "parts": table,
             "contacts": _contacts(assembly, parts),
         }
-        if hasattr(assembly, "assembly_record"):         # the parts stage's assembly record (handcad.check.record)
-            manifest["assembly"] = jsonable(assembly.assembly_record(parts, design))
+        record = assembly.assembly_record(parts, design) if hasattr(assembly, "assembly_record") else NO_RECORD
+        if record is not NO_RECORD:                      # the parts stage's assembly record (handcad.check.record)
+            manifest["assembly"] = jsonable(record)
         stage("check")
         report = _check(tmp, manifest, meshes, limits, poses, checks, motion)
         if not report.ok and not force:       # refused: no slicing, no writers (the repair step may try another)

@@ -78,3 +78,9 @@ def to_cq_assembly(parts, design, pose: Pose | None = None, name: str = "hand") 
         loc = cq.Location(gp_trsf(motions[p.body]))
         asm.add(p.shape, name=p.name, loc=loc, color=cq.Color(*(v / 255.0 for v in colour(p.material).glb_rgba)))
     return asm
+
+
+def assembly_record(parts, design) -> dict | str:
+    """The set's assembly record (:mod:`handcad.parts.record`), or ``NO_RECORD`` (v1 digits)."""
+    from handcad.parts.record import assembly_record as record
+    return record(parts, design)

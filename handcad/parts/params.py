@@ -63,6 +63,8 @@ class PartParams:
     lug_height: float = 5.0
     flange_thickness: float = 4.0         # wrist flange
     flange_margin: float = 8.0            # flange beyond the palm footprint
+    rim_thickness: float = 8.0            # palm_lower's top rim, tapped for the lid's screws: the thread engagement
+                                          # rule (2 x d = 5 mm for M2.5) plus the length series' 2 mm step and the tip's 0.3
     # servos and pulleys
     servo_clearance: float = 0.3          # servo body in its mount cut-out
     part_clearance: float = 1.0           # between servos/pulleys/horns and anything else

@@ -42,6 +42,7 @@ class Joint:
     moment_arm_mm: float
     stiffness_nmm: float         # PRB K, N*mm/rad
     free_length_mm: float
+    pivot_y_mm: float = 0.0      # the pivot off the digit frame's Z axis along its Y (a strip's mid-plane)
 
 
 @dataclass
@@ -105,7 +106,7 @@ def moduli(assembly) -> dict:
     mats = templates.load("materials")
     out = {"tpu": float(mats["tpu"]["modulus_mpa"]), "pet": float(mats["pet"]["modulus_mpa"])}
     if assembly and assembly.get("moduli_mpa"):
-        out.update({k: float(v) for k, v in assembly["moduli_mpa"].items()})
+        out.update({k: float(v) for k, v in assembly["moduli_mpa"].items() if k != "sources"})
     return out
 
 
@@ -157,7 +158,7 @@ def _assembly_joints(design, digit, flexures, E, arm) -> list[Joint]:
             layers = [x for x in (_layer(fx.get("strip"), E["tpu"]), _layer(fx.get("pet"), E["pet"])) if x]
         L = float(fx["free_length_mm"])
         out.append(Joint(fx["joint"], float(fx["z_mm"]), rng[fx["joint"]], float(fx.get("moment_arm_mm", arm)),
-                         joint_stiffness(layers, L), L))
+                         joint_stiffness(layers, L), L, float(fx.get("pivot_y_mm", 0.0))))
     return out
 
 

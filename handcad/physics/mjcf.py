@@ -52,10 +52,11 @@ def _body_origins(hand: Hand) -> dict:
     out = {"palm": np.zeros(3), "thumb_base": np.zeros(3), "thumb_link1": np.zeros(3)}
     for f, d in hand.digits.items():
         if f == "thumb":
-            out["thumb_link2"] = (d.frame @ np.array([0, 0, d.joints[0].z_mm, 1.0]))[:3]
+            j = d.joints[0]
+            out["thumb_link2"] = (d.frame @ np.array([0, j.pivot_y_mm, j.z_mm, 1.0]))[:3]
             continue
         for k, j in enumerate(d.joints):
-            out[f"{f}_link{k + 1}"] = (d.frame @ np.array([0, 0, j.z_mm, 1.0]))[:3]
+            out[f"{f}_link{k + 1}"] = (d.frame @ np.array([0, j.pivot_y_mm, j.z_mm, 1.0]))[:3]
     return out
 
 
@@ -150,8 +151,9 @@ class _Builder:
             body = p.get("body") or "palm"
             body = body if body in self.items else "palm"
             name = f"s{seen}"
-            if p.get("guide"):
-                gd = p["guide"]
+            gd = p.get("guide")
+            if gd and np.linalg.norm(np.subtract(gd["centre"], p["p"])) > 1e-6:   # a mouth (its centre on the line,
+                # its axis along it) wraps nothing: a site
                 c = self.rel(body, gd["centre"])
                 ax = self.axis(gd["axis"]) * (-1.0 if self.side == "left" else 1.0)
                 r = float(gd["radius_mm"]) * MM

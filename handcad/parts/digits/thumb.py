@@ -70,14 +70,21 @@ def _tendon(lay, F, names, hw, dp) -> dict:
     M, D = F["M"], F["D"]
     sec, j, a, b = lay.sec, lay.joints["flexion"], lay.root_arc, lay.bend_arc
     y = sec.channel_y
+    # a guided turn is recorded at its corner (the vertex of the path's polyline) with the arc inscribed there,
+    # on the cable's own line: pulled taut it lies against the channel's inner wall, the channel's play inside the
+    # arc's radius; the guide's radius is that wall's
+    r, cable_r = dp.thumb_bend_radius, hw.cable_diameter_mm / 2
+
+    def turn(arc, bore_r, part, body):          # bore_r: the bore's radius round the arc (thumbsolids)
+        r_c = r - (bore_r - cable_r)
+        corner = arc.centre + (arc.corner - arc.centre) * (r_c / r)
+        return R.point(M, corner, body, R.guide(M, r_c - cable_r, names[part], arc.centre, arc.axis))
     pts = [R.point(M, lay.axis_point(lay.chimney[1]), "thumb_link1"),
-           R.point(M, a.start, "thumb_link1", R.guide(M, dp.thumb_bend_radius, names["link1_palmar"], a.centre, a.axis)),
-           R.point(M, a.end, "thumb_link1"),
+           turn(a, lay.chimney[2], "link1_palmar", "thumb_link1"),
            R.point(M, (0, y, j.lo - j.wedge_dz(sec, y)), "thumb_link1"),
            R.point(M, (0, y, j.hi + j.wedge_dz(sec, y)), "thumb_link2")]
     if b is not None:
-        pts += [R.point(M, b.start, "thumb_link2", R.guide(M, dp.thumb_bend_radius, names["link2_palmar"], b.centre, b.axis)),
-                R.point(M, b.end, "thumb_link2")]
+        pts.append(turn(b, sec.channel_d / 2, "link2_palmar", "thumb_link2"))
     z0, z1 = lay.tip.slack_block
     pts.append(R.point(D, (0, lay.tip.groove_y, z0), "thumb_link2"))
     return {"digit": "thumb", "cable_d_mm": hw.cable_diameter_mm, "points": pts,

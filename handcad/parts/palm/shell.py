@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from handcad.core.errors import InputError
 from handcad.parts import pulley as pl
 from handcad.parts import servo as sv
 from handcad.parts.geometry import box, cut, cylinder, fuse, on_bed, transform
@@ -91,7 +92,7 @@ def flange_screws(pp) -> tuple[list, list]:
     socket, or through it into the wrist bay's top flange: not where the bay is open below)."""
     params, foot, z_bot, bay_b, w = pp.params, pp.foot, pp.z_bot, pp.bay_b, pp.w
     ft = params.flange_thickness
-    rim_xy = screw_corners(pp, foot, pp.z_split - ft, pp.z_lid_top)
+    rim_xy = screw_corners(pp, foot, pp.z_split - params.rim_thickness, pp.z_lid_top)
     base_xy = screw_corners(pp, foot, z_bot, z_bot + ft)
     if bay_b is not None:
         r_tap = pp.hw.palm_screw.tap_diameter_mm / 2 + params.pocket_skin + params.pocket_skin_margin
@@ -114,13 +115,14 @@ def lower_piece(pp, tools, routes, skin, rim_xy, base_xy, exits=()) -> Part:
     lower = box(foot[0, 0], foot[1, 0], foot[0, 1], foot[1, 1], z_bot, z_split)
     # abduction servo housing (where it reaches out of the palm box: in front, or behind a thin palm)
     extra = [box(ab[0, 0], ab[1, 0], ab[0, 1], ab[1, 1], z_bot, ab[1, 2])]
-    rim = box(foot[0, 0] - fl, foot[1, 0] + fl, foot[0, 1] - fl, foot[1, 1] + fl, z_split - ft, z_split)
+    rt = params.rim_thickness
+    rim = box(foot[0, 0] - fl, foot[1, 0] + fl, foot[0, 1] - fl, foot[1, 1] + fl, z_split - rt, z_split)
     base_plate = box(foot[0, 0] - fl, foot[1, 0] + fl, foot[0, 1] - fl, foot[1, 1] + fl, z_bot, z_bot + ft)
     lower_s, islands_lower = pocket(fuse(lower, rim, *extra, base_plate), pp.sweep_tools)
     # screws: the lid's into the rim's tapped holes; the base plate's into the wrist socket (palm layout,
     # tapped: the socket's screws) or through it into the wrist bay's top flange (bay layout)
     base_d = ps.tap_diameter_mm if pp.bay_b is None else ps.clearance_diameter_mm
-    lower_s = cut(lower_s, *tools, *holes(rim_xy, ps.tap_diameter_mm, z_split - ft - 1, z_split + 1),
+    lower_s = cut(lower_s, *tools, *holes(rim_xy, ps.tap_diameter_mm, z_split - rt - 1, z_split + 1),
                   *holes(base_xy, base_d, z_bot - 1, z_bot + ft + 1))
     if routes.tubes:   # the guide tubes stand on the floor inside the cavity: after it is cut, then bored
         lower_s = cut(fuse(lower_s, *routes.tubes), *routes.tube_bores)
@@ -130,12 +132,13 @@ def lower_piece(pp, tools, routes, skin, rim_xy, base_xy, exits=()) -> Part:
     if exits:
         lower_s = cut(lower_s, *(t for t, _ in exits))
     r_boss = ps.head_diameter_mm / 2
-    lower_s, webs = cut_webs(lower_s, params, [(x, y, z_split - ft, z_split, r_boss) for x, y in rim_xy]
+    lower_s, webs = cut_webs(lower_s, params, [(x, y, z_split - rt, z_split, r_boss) for x, y in rim_xy]
                              + [(x, y, z_bot, z_bot + ft, r_boss) for x, y in base_xy])
     fast_lower = {ps.key: len(rim_xy) + (len(base_xy) if pp.bay_b is None else 0)}
+    lengths = {ps.key: {f"{rim_stack(pp).length:g}": len(rim_xy)}} if rim_xy else {}
     return Part("palm_lower", "palm", "pla", 1, lower_s, "palm", on_bed(lower_s, np.eye(4), np.eye(4)),
                 {"layout": pp.layout, "screw": ps.key, "wrist_flange": pp.bay_b is None, "z_split_mm": z_split,
-                 "sweep_islands_removed_mm3": islands_lower, "fasteners": fast_lower,
+                 "sweep_islands_removed_mm3": islands_lower, "fasteners": fast_lower, "fastener_lengths": lengths,
                  "skin_cuts": len(skin), "thin_webs": webs, "cable_holes": routes.cable_holes, "cable_routes": routes.routes,
                  "bay_shift_mm": pp.bay_shift, "wire_exits": [r for _, r in exits]})
 
@@ -161,11 +164,51 @@ def upper_piece(pp, rim_xy) -> Part:
     lid_s, cut_off = skin_cut(lid_s, pp.z_split, pp.z_lid_top, params.pocket_skin + params.pocket_skin_margin,
                               params.skin_cut_island_max)
     islands_lid += cut_off
-    lid_s = cut(fuse(lid_s, *pp.columns.values()), *pp.column_tools, *lid_tools, *holes(rim_xy, ps.clearance_diameter_mm))
+    st = rim_stack(pp)
+    bores = [cylinder(ps.head_diameter_mm / 2 + params.part_clearance / 2, (x, y, pp.z_lid_top - st.recess), (x, y, pp.z_lid_top + 1))
+             for x, y in rim_xy] if st.recess > 0 else []
+    lid_s = cut(fuse(lid_s, *pp.columns.values()), *pp.column_tools, *lid_tools, *holes(rim_xy, ps.clearance_diameter_mm),
+                *bores)
     lid_s, webs = cut_webs(lid_s, params, [(x, y, pp.z_split, pp.z_lid_top, ps.head_diameter_mm / 2) for x, y in rim_xy])
     return Part("palm_upper", "palm", "pla", 1, lid_s, "palm", on_bed(lid_s, np.eye(4), np.eye(4)),
                 {"layout": pp.layout, "screw": ps.key, "column_depth_mm": params.column_depth, "thin_webs": webs,
-                 "sweep_islands_removed_mm3": islands_lid, "fasteners": {}})
+                 "sweep_islands_removed_mm3": islands_lid, "fasteners": {}, "rim_screws": rim_screws(pp, rim_xy)})
+
+
+def _rim_rules(pp):
+    from handcad.parts.digits import stack as S
+    from handcad.parts.digits.catalogue import screw
+    from handcad.parts.digits.params import DigitParams
+    dp, sc = DigitParams(), screw(pp.hw.palm_screw.key)
+    return S, sc, S.Rules(dp.engagement_d * sc.d, dp.tip_clearance_min, 0.0, dp.head_wall_min)
+
+
+def rim_stack(pp):
+    """The lid screws' stack (:func:`handcad.parts.digits.stack.solve`): from the lid's top face through the lid
+    into the rim's through pilot; a counterbore in the lid only where no series length fits without one."""
+    S, sc, rules = _rim_rules(pp)
+    t_lid, rt = pp.z_lid_top - pp.z_split, pp.params.rim_thickness
+    try:
+        return S.solve(sc.key, sc.lengths, t_lid, t_lid, t_lid + rt, rules, what="palm_upper rim screw")
+    except InputError:
+        return S.solve(sc.key, sc.lengths, t_lid, t_lid, t_lid + rt, rules, recess_max=max(0.0, t_lid - rules.head_wall_min),
+                       what="palm_upper rim screw")
+
+
+def rim_screws(pp, rim_xy) -> list[dict]:
+    """The lid's screws in the assembly record's format (:mod:`handcad.check.record`): from the lid's top face
+    (or its counterbore) down through its clearance hole into the lower piece's rim, a through pilot: the
+    rules are the digits' (thread engagement >= engagement_d x d, the tip tip_clearance_min inside the rim)."""
+    S, sc, rules = _rim_rules(pp)
+    st = rim_stack(pp)
+    ps = pp.hw.palm_screw
+    return [{"key": sc.key, "d_mm": sc.d, "length_mm": st.length, "head_d_mm": sc.head_d, "head_h_mm": sc.head_h,
+             "seat": [round(float(x), 4), round(float(y), 4), round(float(pp.z_lid_top - st.recess), 4)],
+             "axis": [0.0, 0.0, -1.0], "body": "palm", "clearance": ["palm_upper"], "into": "palm_lower",
+             "rule": "tap", "pilot_d_mm": ps.tap_diameter_mm, "clear_d_mm": ps.clearance_diameter_mm,
+             "engagement_min_mm": round(rules.engagement_min, 4), "tip_clearance_min_mm": 0.0,
+             "floor_min_mm": 0.0, "head_wall_min_mm": rules.head_wall_min, "driver_d_mm": sc.driver_d,
+             "recess_mm": round(st.recess, 4), "stack": st.figures(), "standard": sc.standard} for x, y in rim_xy]
 
 
 def bay_piece(pp, base_xy, exits=()) -> Part:
