@@ -65,7 +65,7 @@ def paper(v2_set):
 
 
 # the v2 sets carry an assembly record: the gaps its own checks still find (templates/gaps.toml, record = true)
-OPEN_CHECKS = {"overhang", "snap", "retention", "tendon_route", "bend_radius", "bend_support"}
+OPEN_CHECKS = {"overhang", "snap", "retention", "tendon_route", "bend_radius", "bend_support", "tendon_excursion"}
 
 
 def test_the_v2_paper_set_passes_every_check_but_the_palms_named_gaps(v2_set):
@@ -279,3 +279,31 @@ def test_the_exports_screw_checks_measure_every_v2_screw_and_refuse_broken_ones(
     broken = dataclasses.replace(model, parts=dict(model.parts, **{owner: g2}))
     bad = [r for r in parts_screw_checks(broken, limits).results if not r.ok]
     assert blk is not None and [(r.name, r.parts[0]) for r in bad] == [("screw_floor", "index_tension_block_screw")]
+
+
+def test_tendon_excursion_measures_the_line_closing_takes_against_the_pulley(v2_set):
+    """Every tendon of the record gets a ``tendon_excursion`` row: the line closing takes (the routed path at the
+    open pose less at the closed one) against what the pulley winds in over the commanded travel. The thumb's
+    fits (8.0 of 8.3 mm); the fingers' bowstring across their joints' wedge gaps and need 22.0 mm of the 18.9
+    (an open gap, issue 13). Broken input: the thumb's pulley commanded half its travel fails."""
+    import dataclasses
+
+    from handcad.check.limits import Limits
+    from handcad.check.model import load_model, read_manifest
+    from handcad.check.record import read_assembly
+    from handcad.check.tendons import excursion_check
+    from handcad.design import poses
+    _, _, out = v2_set
+    manifest = read_manifest(out)
+    model = load_model(out, manifest)
+    rows = {tuple(r["parts"]): r for r in manifest["checks"]["checks"] if r["name"] == "tendon_excursion"}
+    assert set(rows) == {("index", "pulley_index"), ("middle", "pulley_middle"), ("ring", "pulley_ring_pinky"),
+                         ("pinky", "pulley_ring_pinky"), ("thumb", "pulley_thumb_flexion")}
+    assert rows[("thumb", "pulley_thumb_flexion")]["ok"]
+    assert all(not r["ok"] and r.get("gap") and r["figure"] > r["limit"] for k, r in rows.items() if k[0] != "thumb")
+    thumb = next(t for t in read_assembly(manifest["assembly"]).tendons if t.id == "thumb")
+    pul = model.parts["pulley_thumb_flexion"]
+    meta = dict(pul.meta, travel_used_deg=pul.meta["travel_used_deg"] / 2)
+    model.parts["pulley_thumb_flexion"] = dataclasses.replace(pul, meta=meta)
+    (row,) = excursion_check(thumb, model, Limits(), poses).results
+    assert not row.ok and row.figure > row.limit

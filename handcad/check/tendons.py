@@ -26,6 +26,11 @@
 ``tensioner_travel``
     the tension block moved along its axis in steps up to ``travel_mm`` cuts its host no more than the
     tolerance, and travel_mm >= need_mm.
+``tendon_excursion``
+    the line its digit takes in closing (the path's length at the open pose less at the closed one, the
+    bodies moved as the motion checks move them) against what the pulley winds in over the travel the
+    servo is commanded (its meta's ``radius_mm`` x ``travel_used_deg``; the note gives the servo's whole
+    travel too). Only where the servo's pulley records them (the test stand-ins' pulleys do not).
 """
 from __future__ import annotations
 
@@ -215,6 +220,23 @@ def tensioner_check(t, model, limits) -> Report:
     return rep
 
 
+def excursion_check(t, model, limits, poses) -> Report:
+    rep = Report()
+    pul = model.parts.get(f"pulley_{t.servo}")
+    meta = pul.meta if pul is not None else {}
+    if "radius_mm" not in meta or "travel_used_deg" not in meta:
+        return rep
+    d = model.design
+    need = length_at(t, d, poses, poses.Pose.open(d)) - length_at(t, d, poses, poses.Pose.closed(d))
+    r = float(meta["radius_mm"])
+    have = math.radians(float(meta["travel_used_deg"])) * r
+    full = math.radians(float(meta.get("servo_travel_deg", meta["travel_used_deg"]))) * r
+    rep.add("tendon_excursion", (t.id, f"pulley_{t.servo}"), need <= have + 1e-6, need, have, "mm",
+            f"closing takes {need:.2f} mm of line; the {r:.2f} mm pulley winds in {have:.2f} mm over the "
+            f"{float(meta['travel_used_deg']):.0f} deg commanded ({full:.2f} mm over the servo's whole travel)")
+    return rep
+
+
 def tendon_checks(model, assembly, limits, poses) -> Report:
     rep = Report()
     info = {}
@@ -227,5 +249,6 @@ def tendon_checks(model, assembly, limits, poses) -> Report:
         rep.extend(length_checks(t, model, limits, poses))
         rep.extend(anchor_checks(t, model, limits))
         rep.extend(tensioner_check(t, model, limits))
+        rep.extend(excursion_check(t, model, limits, poses))
     rep.info["tendons"] = info
     return rep

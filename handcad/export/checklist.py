@@ -9,6 +9,8 @@ from __future__ import annotations
 import base64
 import html
 
+from handcad.export.guide import CSS as GUIDE_CSS
+
 CSS = """
 @page { size: A4; margin: 12mm; }
 body { font: 10pt/1.3 sans-serif; color: #111; margin: 0 auto; max-width: 186mm; }
@@ -38,17 +40,19 @@ def _settings(mat: dict) -> str:
 
 
 def render(design_name: str, checks: list[dict], parts: list[dict], materials: dict, bought: list[dict],
-           thumbnails: dict[str, bytes], slicer: dict | None = None, performance: list[str] | None = None) -> str:
+           thumbnails: dict[str, bytes], slicer: dict | None = None, performance: list[str] | None = None,
+           assembly_html: str = "") -> str:
     """The HTML text.
 
     checks: [{"name", "parts", "ok", "figure", "limit", "unit"}]; parts: manifest part entries
     (name, material, quantity, file, meta); bought: [{"item", "quantity", "source"}];
-    thumbnails: part name -> PNG bytes; slicer: part name -> {"grams", "time_s"}.
+    thumbnails: part name -> PNG bytes; slicer: part name -> {"grams", "time_s"}; assembly_html: the assembly
+    section (:mod:`handcad.export.guide`), or "" (a set without an assembly record: a line says so).
     """
     slicer = slicer or {}
     n_fail = sum(not c["ok"] for c in checks)
     out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-           f"<title>handcad part checklist: {_e(design_name)}</title>", f"<style>{CSS}</style></head><body>",
+           f"<title>handcad part checklist: {_e(design_name)}</title>", f"<style>{CSS}{GUIDE_CSS}</style></head><body>",
            f"<h1>Part checklist: {_e(design_name)}</h1>",
            f'<p>Checks: <span class="{"fail" if n_fail else "ok"}">{len(checks) - n_fail} of {len(checks)} passed</span>.'
            " Tick each part when it is printed and cleaned.</p>",
@@ -102,6 +106,12 @@ def render(design_name: str, checks: list[dict], parts: list[dict], materials: d
         out.append(f"<tr><td class='tick'><span></span></td><td>{_e(b['item'])}</td>"
                    f"<td class='num'>{_e(_num(b['quantity']))}</td><td class='small'>{_e(b['source'])}</td></tr>")
     out.append("</table>")
+    if assembly_html:
+        out.append(assembly_html)
+    else:
+        out.append("<h2>Assembly</h2><p class='small'>This set has no assembly record: in the v1 digits (the default) "
+                   "nothing fastens the thumb or the fingers (issue 13). <code>handcad export --digits 2</code> "
+                   "writes the v2 digits with their assembly steps.</p>")
     if performance:
         out.append("<h2>Performance (performance.json)</h2><ul class='small'>"
                    + "".join(f"<li>{_e(line)}</li>" for line in performance) + "</ul>")

@@ -16,7 +16,7 @@ from handcad.design.context import profile_of
 from handcad.design.poses import Pose, body_transforms
 from handcad.export import bom as B
 from handcad.export import calibration as CAL
-from handcad.export import checklist, pictures, render
+from handcad.export import checklist, guide, pictures, render
 
 HAND_VIEWS = (20.0, -120.0)         # elevation, azimuth of hand.png: palm side, from the thumb's side
 HAND_PNG_PX = (1400, 700)
@@ -103,8 +103,13 @@ def checklist_writer(folder, ctx) -> None:
     bought = [{"item": r.item, "quantity": r.quantity, "source": f"{r.source} ({r.date})"}
               for r in rows if r.kind in ("bought", "cut")]
     checks = ctx.report.to_dict()["checks"]
+    record = ctx.manifest.get("assembly")
+    assembly_html = ""
+    if isinstance(record, dict) and record.get("steps"):
+        pictures = guide.step_pictures(record, ctx.meshes, {e["name"]: e["material"] for e in entries}, ctx.design.side)
+        assembly_html = guide.render_section(record, rows, pictures, checks)
     text = checklist.render(f"{ctx.design.name}, {ctx.design.side} hand", checks, entries, mats, bought, thumbs, ctx.extra.get("slicer"),
-                            ctx.extra.get("performance_lines"))
+                            ctx.extra.get("performance_lines"), assembly_html)
     (folder / "checklist.html").write_text(text, encoding="utf-8")
 
 

@@ -46,12 +46,13 @@ TITLES = {"palm": "The palm's lower piece", "bay": "The wrist bay under the palm
           "the abduction servo", "thumb": "The thumb", "lid": "The palm's lid", "wiring": "The controller and the supply"}
 
 
-def title(step: str) -> str:
+def title(step: str, parts=()) -> str:
     if step in TITLES:
         return TITLES[step]
     kind, _, what = step.partition("_")
+    pulley = any(n.startswith("pulley_") for n in parts)
     what = what.replace("_", " ")
-    return {"servo": f"The {what} servo, its mount and pulley", "finger": f"The {what} finger",
+    return {"servo": f"The {what} servo, its mount" + (" and pulley" if pulley else ""), "finger": f"The {what} finger",
             "mount": f"The {what} finger on the palm", "tension": f"The {what} tendon: thread, anchor, tension"}[kind]
 
 
@@ -113,8 +114,9 @@ def fastenings_of(parts) -> list[dict]:
 
 def _bought(parts, fastenings, steps: list[str]) -> dict[str, dict[str, float]]:
     """step -> {BOM item key: quantity}: each part's fasteners (as the BOM counts them) in the part's step, a
-    recorded screw moved to the step that drives it; a servo in its step; each tendon's line in its tension
-    step; the controller and the supply in the wiring step."""
+    recorded screw moved to the step that drives it; a servo in its step; each tendon's line where it is knotted
+    into its pulley; the PET sheet where the first insert goes in; the controller and the supply in the wiring
+    step."""
     out = {s: {} for s in steps}
     owner_step = {}
     for p in parts:
@@ -137,9 +139,14 @@ def _bought(parts, fastenings, steps: list[str]) -> dict[str, dict[str, float]]:
             continue
         out[src][item] -= 1
         out[dst][item] = out[dst].get(item, 0) + 1
-    for d in DIGITS:
-        if f"tension_{d}" in out:
-            out[f"tension_{d}"][f"tendon:{d}"] = 1
+    for d in DIGITS:                 # a tendon's line is cut and knotted into its pulley's anchor at the servo's step
+        st = f"servo_{TENDON_SERVO[d]}" if f"servo_{TENDON_SERVO[d]}" in out else f"tension_{d}"
+        if st in out:
+            out[st][f"tendon:{d}"] = 1
+    pet = next((owner_step[p.name] for p in sorted(parts, key=lambda p: steps.index(owner_step[p.name]))
+                if p.material == "pet"), None)
+    if pet is not None:              # the PET sheet the inserts are cut from: where the first insert goes in
+        out[pet]["sheet:pet"] = 1
     out["wiring"].update({"controller": 1, "supply": 1})
     return {s: {k: v for k, v in sorted(b.items()) if v} for s, b in out.items()}
 
@@ -203,7 +210,8 @@ def assembly_record(parts, design, hw=None):
     bought = _bought(parts, fast, steps)
     out_steps = []
     for s in steps:
-        out_steps.append({"id": s, "title": title(s), "parts": sorted(p.name for p in parts if step_of(p.name) == s),
+        names = sorted(p.name for p in parts if step_of(p.name) == s)
+        out_steps.append({"id": s, "title": title(s, names), "parts": names,
                           "bought": [{"item": k, "quantity": v} for k, v in bought[s].items()],
                           "fastenings": [f["id"] for f in fast if f["step"] == s]})
     flex = []
