@@ -307,3 +307,22 @@ def test_tendon_excursion_measures_the_line_closing_takes_against_the_pulley(v2_
     model.parts["pulley_thumb_flexion"] = dataclasses.replace(pul, meta=meta)
     (row,) = excursion_check(thumb, model, Limits(), poses).results
     assert not row.ok and row.figure > row.limit
+
+
+def test_a_tension_block_is_captive_only_on_its_screw(v2_set):
+    """The tension block slides in a slot open to the palmar face: its screw (``held_by``) holds it. The captive
+    check sweeps the block out in quarter steps of its extent with the screw's shank in the cage: it passes; the
+    same block without its screw comes out palmar (broken input: what the check said before it knew the screw)."""
+    from handcad.check import fastening as FA
+    from handcad.check.limits import Limits
+    from handcad.check.model import load_model, read_manifest
+    from handcad.check.record import read_assembly
+    _, _, out = v2_set
+    manifest = read_manifest(out)
+    model = load_model(out, manifest)
+    rec = read_assembly(manifest["assembly"])
+    screws = {f.id: f.screw for f in rec.fastenings if f.kind == "screw"}
+    f = next(f for f in rec.fastenings if f.id == "middle_tension_block_slot")
+    (held,) = FA.captive_check(f, model, Limits(), screws[f.captive["held_by"]]).results
+    (free,) = FA.captive_check(f, model, Limits(), None).results
+    assert held.ok and not free.ok and "-y" in free.note

@@ -199,6 +199,23 @@ def tendon_lines(record: dict, step: str, parts) -> list[str]:
     return out
 
 
+# a tension step in the order the hands take it: the line threaded and knotted in the block, the block into its
+# slot, its screw in, the tension set, then the cap over it all
+TENSION_ORDER = {"captive": 1, "screw": 2, "pin": 2, "bag": 2, "horn": 2, "snap": 4}
+
+
+def step_lines(record: dict, st: dict, fast: dict) -> list[str]:
+    """What to do in a step, in order: its fastenings and its tendons' lines."""
+    fs = [fast[fid] for fid in st.get("fastenings") or [] if fid in fast]
+    tl = tendon_lines(record, st["id"], set(st["parts"]))
+    if not st["id"].startswith("tension_") or not tl:
+        return [fastening_line(f) for f in fs] + tl
+    threading, tension = [x for x in tl if not x.startswith("tension:")], [x for x in tl if x.startswith("tension:")]
+    ordered = sorted(fs, key=lambda f: TENSION_ORDER.get(f["kind"], 2))
+    return (threading + [fastening_line(f) for f in ordered if TENSION_ORDER.get(f["kind"], 2) < 4] + tension
+            + [fastening_line(f) for f in ordered if TENSION_ORDER.get(f["kind"], 2) >= 4])
+
+
 WIRING = ("The Maestro and the supply sit in the wrist socket; the servos' leads leave the palm through its wire "
           "exit, plugs first (see the parts' notes); plug each lead into its channel (calibration.json names them)")
 
@@ -227,8 +244,7 @@ def render_section(record: dict, bom_rows: list, pictures: dict[str, bytes], che
             bought.append(f"<li data-bought='{_e(b['item'])}' data-qty='{b['quantity']:g}'>{_e(name)} x {b['quantity']:g}</li>")
         if bought:
             out.append("<p class='small'>Uses:</p><ul class='small'>" + "".join(bought) + "</ul>")
-        lines = [fastening_line(fast[fid]) for fid in st.get("fastenings") or [] if fid in fast] + tendon_lines(
-            record, st["id"], set(st["parts"]))
+        lines = step_lines(record, st, fast)
         if st["id"] == "wiring":
             lines.append(WIRING)
         if lines:

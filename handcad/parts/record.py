@@ -16,6 +16,7 @@ record (nothing fastens them; :data:`handcad.core.partset.NO_RECORD`).
   bought for the step that drives it).
 * ``tendons``: the palm's route (``palm_lower`` meta ``cable_routes``, from the pulley) then the digit's
   own segment (``tendon_segment``: guides, tip anchor, tensioner); the pulley's cable anchor from its meta.
+* ``slots``: a finger's link-0 halves sliding into their socket (their ``slot`` meta, the printer's fit);
 * ``flexures`` and ``moduli_mpa`` as the digits record them; ``envelope``: the hand's size against the
   person's, limits from ``templates/anatomy.toml`` ``[envelope]``.
 """
@@ -155,6 +156,18 @@ def _receivers(by_name) -> set:
     return {n for n, p in by_name.items() if p.meta.get("fasteners")}
 
 
+def slots_of(parts) -> list[dict]:
+    """The parts that slide into a socket (a finger's link-0 halves into palm_upper): their ``slot`` meta; the fit's
+    clearances are the printer's (templates/printers.toml ``fits``)."""
+    out = []
+    for p in sorted(parts, key=lambda p: p.name):
+        s = p.meta.get("slot")
+        if isinstance(s, dict) and "host" in s:
+            out.append({"id": f"{p.name}_socket", "part": p.name, "host": HOSTS.get(s["host"], s["host"]),
+                        "fit": s.get("fit", ""), "min_mm": 0.0, "max_mm": 0.0, "insert": s["insert"]})
+    return out
+
+
 def tendons_of(parts, cable_d: float, mu: float, mu_source: str) -> list[dict]:
     """Each digit's tendon: the palm's route from its servo's pulley, then the digit's own segment."""
     by_name = {p.name: p for p in parts}
@@ -219,7 +232,7 @@ def assembly_record(parts, design, hw=None):
         for fx in p.meta.get("flexures") or []:
             arm = p.meta.get("base_moment_arm_mm" if fx["joint"] == "base" else "cable_moment_arm_mm")
             flex.append(dict(fx, moment_arm_mm=arm) if arm is not None else fx)
-    return {"root": "palm_lower", "steps": out_steps, "fastenings": fast, "slots": [],
+    return {"root": "palm_lower", "steps": out_steps, "fastenings": fast, "slots": slots_of(parts),
             "tendons": tendons_of(parts, hw.cable_diameter_mm, mu,
                                   f"templates/hardware.toml [cable.{cable_key}] friction_on_pla"),
             "flexures": flex,

@@ -67,7 +67,7 @@ def _fastenings(finger, lay, T, names, dp, ts):
     for p in lay.pins:
         recs.append(R.pin_record(T, f"{finger}_{p.id}", p, names["link0_dorsal"],
                                  [names["link0_dorsal"], names["flexure"], names["pet"], names["link0_palmar"]],
-                                 "palm", f"finger_{finger}"))
+                                 "palm", f"mount_{finger}"))
     for pad in lay.pads:
         nm = names[f"{pad.link}_pad"]
         overlap = (pad.head_d - pad.peg_d - dp.peg_fit) / 2
