@@ -118,10 +118,10 @@ def test_cable_down_the_abduction_axis(built):
     d, parts, mans = built
     seg = parts["thumb_link1_palmar"].meta["tendon_segment"]
     p0, p1 = (np.array(seg["points"][i]["p"]) for i in (0, 1))
-    # the mouth on the axis (abduction turns about the cable there); the line then runs down the bore to the bend's
-    # corner, taut against its inner wall: off the axis by the bore's play at most
-    play = parts["thumb_link1_palmar"].meta["channel_diameter_mm"] / 2 - seg["cable_d_mm"] / 2
-    assert np.allclose(p0[:2], 0.0, atol=1e-6) and np.linalg.norm(p1[:2]) <= play + 1e-6
+    # the mouth on the axis (abduction turns about the cable there); the line then runs down the bore onto the
+    # bend's arc, taut against its inner wall (p1 is the corner of the path's polyline, the arc inscribed there):
+    # inside its bores all along (path_overlap below)
+    assert np.allclose(p0[:2], 0.0, atol=1e-6) and p1[2] < p0[2]
     it = thumb_interface(d)
     c = math.cos(math.radians(d.thumb.theta_2t))
     assert it["chimney_top"][2] == pytest.approx(5.0 / c + DP.chimney_height, abs=1e-3)

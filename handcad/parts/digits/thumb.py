@@ -3,6 +3,8 @@ bent at theta_4t (``thumb_link2_*``), the strip and PET across the flexion joint
 block. See :mod:`handcad.parts.digits.thumbplan` for the construction."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from handcad.core.catalogue import load_hardware
@@ -66,26 +68,46 @@ def _fastenings(lay, F, names, dp, ts):
     return recs
 
 
+def settled_corner(P, K, N, c, radius, steps: int = 40):
+    """The corner K of a path P -> K -> N whose arc of ``radius`` inscribed at K (tangent to both runs) has its
+    centre at c: K moved until the inscribed arc's centre is c (each step moves the centre about as far as K)."""
+    P, K, N, c = (np.asarray(v, float) for v in (P, K, N, c))
+    for _ in range(steps):
+        u, v = (K - P) / np.linalg.norm(K - P), (N - K) / np.linalg.norm(N - K)
+        th = math.acos(float(np.clip(u @ v, -1.0, 1.0)))
+        bis = (v - u) / np.linalg.norm(v - u)
+        err = c - (K + bis * radius / math.cos(th / 2))
+        K = K + err
+        if np.linalg.norm(err) < 1e-7:
+            break
+    return K
+
+
 def _tendon(lay, F, names, hw, dp) -> dict:
     M, D = F["M"], F["D"]
     sec, j, a, b = lay.sec, lay.joints["flexion"], lay.root_arc, lay.bend_arc
     y = sec.channel_y
     # a guided turn is recorded at its corner (the vertex of the path's polyline) with the arc inscribed there,
-    # on the cable's own line: pulled taut it lies against the channel's inner wall, the channel's play inside the
-    # arc's radius; the guide's radius is that wall's
+    # on the cable's own line: pulled taut it lies against the bore's inner wall, on an arc concentric with the
+    # bore's of radius r_c (the bore's play inside it), tangent to its runs from the neighbouring points: the
+    # corner where those tangents meet (:func:`settled_corner`); the guide's radius is the wall's
     r, cable_r = dp.thumb_bend_radius, hw.cable_diameter_mm / 2
+    w = lambda Tm, q: np.asarray(R.wp(Tm, q), float)
+    mouth = w(M, lay.axis_point(lay.chimney[1]))
+    j_lo, j_hi = w(M, (0, y, j.lo - j.wedge_dz(sec, y))), w(M, (0, y, j.hi + j.wedge_dz(sec, y)))
+    z0, z1 = lay.tip.slack_block
+    tip = w(D, (0, lay.tip.groove_y, z0))
 
-    def turn(arc, bore_r, part, body):          # bore_r: the bore's radius round the arc (thumbsolids)
+    def turn(arc, bore_r, prev, nxt, part, body):     # bore_r: the bore's radius round the arc (thumbsolids)
         r_c = r - (bore_r - cable_r)
-        corner = arc.centre + (arc.corner - arc.centre) * (r_c / r)
-        return R.point(M, corner, body, R.guide(M, r_c - cable_r, names[part], arc.centre, arc.axis))
+        K = settled_corner(prev, w(M, arc.corner), nxt, w(M, arc.centre), r_c)
+        return R.point(np.eye(4), K, body, R.guide(M, r_c - cable_r, names[part], arc.centre, arc.axis))
     pts = [R.point(M, lay.axis_point(lay.chimney[1]), "thumb_link1"),
-           turn(a, lay.chimney[2], "link1_palmar", "thumb_link1"),
+           turn(a, lay.chimney[2], mouth, j_lo, "link1_palmar", "thumb_link1"),
            R.point(M, (0, y, j.lo - j.wedge_dz(sec, y)), "thumb_link1"),
            R.point(M, (0, y, j.hi + j.wedge_dz(sec, y)), "thumb_link2")]
     if b is not None:
-        pts.append(turn(b, sec.channel_d / 2, "link2_palmar", "thumb_link2"))
-    z0, z1 = lay.tip.slack_block
+        pts.append(turn(b, sec.channel_d / 2, j_hi, tip, "link2_palmar", "thumb_link2"))
     pts.append(R.point(D, (0, lay.tip.groove_y, z0), "thumb_link2"))
     return {"digit": "thumb", "cable_d_mm": hw.cable_diameter_mm, "points": pts,
             "entry_point": R.wp(M, lay.axis_point(lay.chimney[1])), "axis": [0.0, 0.0, 1.0],
