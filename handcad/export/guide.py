@@ -146,7 +146,8 @@ def step_pictures(record: dict, meshes: dict, materials: dict, side: str) -> dic
 def _screw_line(f: dict) -> str:
     s = f["screw"]
     through = ", ".join(s["clearance"])
-    return (f"M{s['d_mm']:g} x {s['length_mm']:g} mm ({f['id']}) through {through} into {s['into']}"
+    into = f"the horn of {s['into']}" if s.get("rule") == "horn" else s["into"]
+    return (f"M{s['d_mm']:g} x {s['length_mm']:g} mm ({f['id']}) through {through} into {into}"
             + (f", head in a {s['recess_mm']:g} mm counterbore" if s.get("recess_mm") else ""))
 
 
@@ -163,7 +164,8 @@ def fastening_line(f: dict) -> str:
         held = f"; {c['held_by']} holds it" if c.get("held_by") else ""
         return f"slide {c['part']} into its slot in {', '.join(c['cage'])}{held}"
     if k == "pin":
-        return f"press the pin ({f['id']}) through {', '.join(f['joins'])}"
+        owner = (f.get("pin") or {}).get("owner", f["joins"][0])
+        return f"locate the halves on {owner}'s printed pin ({f['id']}) through {', '.join(j for j in f['joins'] if j != owner)}"
     if k == "horn":
         return f"screw {f['joins'][1]} onto the horn of {f['joins'][0]} (the horn's centre screw and the pulley's screws)"
     if k == "bag":
@@ -171,53 +173,102 @@ def fastening_line(f: dict) -> str:
     return f"{k}: {', '.join(f['joins'])}"
 
 
-def tendon_lines(record: dict, step: str, parts) -> list[str]:
-    """The tendons' lines of a step: a pulley's anchor where the pulley goes on, the tip and the tension where the
-    digit's tendon is threaded."""
-    out = []
-    for t in record.get("tendons") or []:
-        ap = t.get("anchor_pulley")
-        if ap and ap["part"] in parts:
-            out.append(f"before {ap['part']} goes on: cut the {t['id']} tendon's line (the BOM's length), thread its end "
-                       f"from the groove through the {ap['d_mm']:g} mm anchor hole and up the knot bore, tie a stopper "
-                       "knot and pull it into the bore; leave the line wound once on the groove, its free end out")
-    if not step.startswith("tension_"):
-        return out
-    digit = step[len("tension_"):]
-    for t in record.get("tendons") or []:
-        if t["id"] != digit:
-            continue
-        at, ten = t.get("anchor_tip"), t.get("tensioner")
-        out.append(f"thread the {digit} line's free end from its pulley along its route through the palm and up the "
-                   "digit's channel")
-        if at:
-            out.append(f"at the tip: through the groove of {at['part']} and a {at.get('knot', 'stopper knot')}")
-        if ten:
-            out.append(f"tension: turn {ten.get('screw', 'the tension screw')} to draw {ten['part']} towards the tip "
-                       f"({ten['travel_mm']:g} mm of travel for the {ten['need_mm']:g} mm the line needs) until the "
-                       "digit just starts to close, then back half a turn")
+def _tendons(record: dict) -> list[dict]:
+    return list(record.get("tendons") or [])
+
+
+BENCH = ("on the bench first: plug the servo into its Maestro channel (calibration.json names it), power it and "
+         "command its open position (calibration.json's open pulse) before the horn goes on, so that the horn, the "
+         "pulley and the hub go on at the angle the calibration assumes")
+
+
+def servo_lines(record: dict, st: dict, fs: list) -> list[str]:
+    """A servo's step: the bench set-up, the servo into its mount, the mount into the palm, the lead out, then the
+    line knotted into the pulley's anchor before the pulley goes on its horn."""
+    by_kind = {k: [f for f in fs if f["kind"] == k] for k in ("bag", "horn", "screw")}
+    servo = next((n for n in st["parts"] if n.startswith("servo_") and not n.startswith("servo_mount_")), None)
+    mount = next((n for n in st["parts"] if n.startswith("servo_mount_")), None)
+    out = [BENCH] + [fastening_line(f) for f in by_kind["bag"]]
+    if mount:
+        out.append(f"set {mount} (with its servo) into palm_lower against its wall, the servo's shaft as the picture "
+                   "shows; nothing screws the mount to the palm yet (issue 13): bond it there (cyanoacrylate on PLA)")
+    if servo:
+        out.append(f"pass {servo}'s lead, plug first, to the palm's wire exit now, before the next servo covers the floor")
+    here = [t for t in _tendons(record) if (t.get("anchor_pulley") or {}).get("part") in st["parts"]]
+    if len(here) == 1:
+        t, ap = here[0], here[0]["anchor_pulley"]
+        out.append(f"before {ap['part']} goes on: cut the {t['id']} tendon's line (the BOM gives its length), thread "
+                   f"its end from the groove through the {ap['d_mm']:g} mm anchor hole and up the knot bore, tie a "
+                   "stopper knot and pull it into the bore; wind the line once round the groove in the direction "
+                   "the servo turns to close, its free end out")
+    elif here:
+        ap, ids = here[0]["anchor_pulley"], " and ".join(t["id"] for t in here)
+        out.append(f"before {ap['part']} goes on: the {ids} lines share it: cut one line as long as both (the BOM's "
+                   f"two lengths), pull a bight at its middle through the {ap['d_mm']:g} mm anchor hole into the knot "
+                   "bore, tie an overhand knot on the bight there and pull it home; wind both tails once round the "
+                   "groove in the direction the servo turns to close, their free ends out")
+    out += [fastening_line(f) for f in by_kind["horn"] + by_kind["screw"]]
     return out
 
 
-# a tension step in the order the hands take it: the line threaded and knotted in the block, the block into its
-# slot, its screw in, the tension set, then the cap over it all
-TENSION_ORDER = {"captive": 1, "screw": 2, "pin": 2, "bag": 2, "horn": 2, "snap": 4}
+def threading_lines(record: dict, st: dict) -> list[str]:
+    """Where a line must pass before a part closes over its path: up through the lid's bores (the lid's step), up
+    link 0 and the finger's channel (the finger into its socket), up the thumb's axis and channel (its halves)."""
+    sid = st["id"]
+    if sid == "lid":
+        fingers = [t["id"] for t in _tendons(record) if t["id"] != "thumb"]
+        return [f"before the lid goes down: feed the free ends of the {', '.join(fingers)} lines up through the "
+                "lid's cable bores under their fingers' sockets"]
+    if sid.startswith("mount_"):
+        d = sid[len("mount_"):]
+        return [f"before link 0 goes into its socket: thread the {d} line from under the socket up link 0's mouth and "
+                "along the finger's channel to the tip, then slide the finger's link 0 halves down into palm_upper's "
+                "socket"]
+    if sid == "thumb":
+        return ["before the metacarpal's halves close: thread the thumb line up the abduction axis through the hub, "
+                "into the metacarpal's mouth and along its channel to the tip"]
+    return []
+
+
+def tension_lines(record: dict, digit: str, fs: list) -> list[str]:
+    """A tendon's last step: the knot at the tip with the block at its slack end, the block into its slot on its
+    screw, the tension set, the cap over it."""
+    t = next((t for t in _tendons(record) if t["id"] == digit), None)
+    if t is None:
+        return [fastening_line(f) for f in fs]
+    out = []
+    at, ten = t.get("anchor_tip"), t.get("tensioner")
+    if at:
+        out.append(f"with the digit straight and the line just taut, lay it in the groove of {at['part']} (the block at "
+                   f"its slack end, farthest from the tip) and tie a {at.get('knot', 'stopper knot')}")
+    rank = {"captive": 0, "snap": 3}
+    ordered = sorted(fs, key=lambda f: rank.get(f["kind"], 1))
+    out += [fastening_line(f) for f in ordered if rank.get(f["kind"], 1) < 3]
+    if ten:
+        out.append(f"tension: with the servo at its open position, turn {ten.get('screw', 'the tension screw')} to draw "
+                   f"{ten['part']} towards the tip ({ten['travel_mm']:g} mm of travel for the {ten['need_mm']:g} mm the "
+                   "line needs) until the digit just starts to close, then back half a turn")
+    snaps = [f for f in ordered if rank.get(f["kind"], 1) >= 3]
+    out += [fastening_line(f) for f in snaps]
+    if snaps:
+        out.append("the cap covers the tension screw: to re-tension later, pull the cap off first")
+    return out
 
 
 def step_lines(record: dict, st: dict, fast: dict) -> list[str]:
-    """What to do in a step, in order: its fastenings and its tendons' lines."""
+    """What to do in a step, in the order the hands take it."""
     fs = [fast[fid] for fid in st.get("fastenings") or [] if fid in fast]
-    tl = tendon_lines(record, st["id"], set(st["parts"]))
-    if not st["id"].startswith("tension_") or not tl:
-        return [fastening_line(f) for f in fs] + tl
-    threading, tension = [x for x in tl if not x.startswith("tension:")], [x for x in tl if x.startswith("tension:")]
-    ordered = sorted(fs, key=lambda f: TENSION_ORDER.get(f["kind"], 2))
-    return (threading + [fastening_line(f) for f in ordered if TENSION_ORDER.get(f["kind"], 2) < 4] + tension
-            + [fastening_line(f) for f in ordered if TENSION_ORDER.get(f["kind"], 2) >= 4])
+    sid = st["id"]
+    if sid.startswith("servo_"):
+        return servo_lines(record, st, fs)
+    if sid.startswith("tension_"):
+        return tension_lines(record, sid[len("tension_"):], fs)
+    return threading_lines(record, st) + [fastening_line(f) for f in fs]
 
 
-WIRING = ("The Maestro and the supply sit in the wrist socket; the servos' leads leave the palm through its wire "
-          "exit, plugs first (see the parts' notes); plug each lead into its channel (calibration.json names them)")
+WIRING = ("Screw the palm's base plate to the wrist socket (its screws are listed above); the Maestro "
+          "and the supply sit in the wrist socket; the servos' leads leave the palm through its wire exit, plugs "
+          "first; plug each lead into its channel (calibration.json names them)")
 
 
 def render_section(record: dict, bom_rows: list, pictures: dict[str, bytes], checks: list[dict]) -> str:
@@ -228,6 +279,7 @@ def render_section(record: dict, bom_rows: list, pictures: dict[str, bytes], che
     out = ["<h2>Assembly</h2>", "<p class='small'>Every part goes in at one step; the pictures show the step's parts "
            "moved apart, the parts it goes onto in grey. Screws are counted per step (a size used in several steps "
            "is bought once, in the BOM's total).</p>"]
+    told = {}
     for i, st in enumerate(record["steps"], 1):
         out.append(f"<div class='step' data-step='{_e(st['id'])}'>")
         png = pictures.get(st["id"])
@@ -253,6 +305,9 @@ def render_section(record: dict, bom_rows: list, pictures: dict[str, bytes], che
         for g in gaps:
             here = [n for n in g.get("parts") or [] if n in names]
             if here:
-                out.append(f"<p class='small gap'>Open check {_e(g['name'])} ({_e(', '.join(here))}): {_e(g['gap'])}</p>")
+                key = (g["name"], tuple(g.get("parts") or []))
+                why = _e(g["gap"]) if key not in told else f"see step {told[key]}"
+                told.setdefault(key, i)
+                out.append(f"<p class='small gap'>Open check {_e(g['name'])} ({_e(', '.join(here))}): {why}</p>")
         out.append("<div class='clear'></div></div>")
     return "\n".join(out)

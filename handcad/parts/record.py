@@ -44,7 +44,8 @@ def step_order() -> list[str]:
 
 
 TITLES = {"palm": "The palm's lower piece", "bay": "The wrist bay under the palm", "thumb_hub": "The thumb's hub on "
-          "the abduction servo", "thumb": "The thumb", "lid": "The palm's lid", "wiring": "The controller and the supply"}
+          "the abduction servo", "thumb": "The thumb", "lid": "The palm's lid",
+          "wiring": "The hand on the wrist socket, the controller and the supply"}
 
 
 def title(step: str, parts=()) -> str:
@@ -54,7 +55,7 @@ def title(step: str, parts=()) -> str:
     pulley = any(n.startswith("pulley_") for n in parts)
     what = what.replace("_", " ")
     return {"servo": f"The {what} servo, its mount" + (" and pulley" if pulley else ""), "finger": f"The {what} finger",
-            "mount": f"The {what} finger on the palm", "tension": f"The {what} tendon: thread, anchor, tension"}[kind]
+            "mount": f"The {what} finger on the palm", "tension": f"The {what} tendon: tip knot and tension"}[kind]
 
 
 def step_of(name: str) -> str:
@@ -140,6 +141,11 @@ def _bought(parts, fastenings, steps: list[str]) -> dict[str, dict[str, float]]:
             continue
         out[src][item] -= 1
         out[dst][item] = out[dst].get(item, 0) + 1
+    lower = by_name.get("palm_lower")
+    if lower is not None and lower.meta.get("wrist_flange"):   # the base plate's screws go into the wrist socket last
+        key = f"screw:{lower.meta.get('screw', '')}:0"
+        if out["palm"].get(key):
+            out["wiring"][key] = out["wiring"].get(key, 0) + out["palm"].pop(key)
     for d in DIGITS:                 # a tendon's line is cut and knotted into its pulley's anchor at the servo's step
         st = f"servo_{TENDON_SERVO[d]}" if f"servo_{TENDON_SERVO[d]}" in out else f"tension_{d}"
         if st in out:
