@@ -10,16 +10,8 @@ from __future__ import annotations
 
 from handcad.check.record import RecordError, read_fastening
 from handcad.check.report import Report
-from handcad.core.partset import HOSTS
 from handcad.check.screws import screw_geometry
-
-
-
-def _hosted(rec: dict) -> dict:
-    s = dict(rec["screw"])
-    s["into"] = HOSTS.get(s["into"], s["into"])
-    s["clearance"] = [HOSTS.get(n, n) for n in s["clearance"]]
-    return dict(rec, joins=[HOSTS.get(n, n) for n in rec["joins"]], screw=s)
+from handcad.core.partset import hosted
 
 
 def part_screw_records(model) -> list[tuple[str, dict]]:
@@ -28,7 +20,7 @@ def part_screw_records(model) -> list[tuple[str, dict]]:
     for name, g in sorted(model.parts.items()):
         for i, rec in enumerate(g.meta.get("fastenings") or []):
             if isinstance(rec, dict) and rec.get("kind") == "screw":
-                out.append((f"parts.{name}.fastenings[{i}]", _hosted(rec)))
+                out.append((f"parts.{name}.fastenings[{i}]", hosted(rec)))
     return out
 
 

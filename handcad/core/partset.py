@@ -21,6 +21,16 @@ NO_RECORD = "absent"          # a part set without an assembly record (the manif
 HOSTS = {"palm_back": "palm_upper"}     # a digit's outside part -> the part of the set that is it
 
 
+def hosted(rec: dict) -> dict:
+    """A digit's fastening record with its outside parts (:data:`HOSTS`) named as the set's parts."""
+    out = dict(rec, joins=[HOSTS.get(n, n) for n in rec["joins"]])
+    if "screw" in rec:
+        s = dict(rec["screw"], into=HOSTS.get(rec["screw"]["into"], rec["screw"]["into"]))
+        s["clearance"] = [HOSTS.get(n, n) for n in s["clearance"]]
+        out["screw"] = s
+    return out
+
+
 def fastener_counts(meta: dict, quantity: int = 1) -> dict[str, int]:
     """The screws a part receives, as the BOM counts and names them: ``"screw:<key>:<length>"`` -> count, from
     ``meta["fasteners"]`` ({key: n}) and ``meta["fastener_lengths"]`` ({key: {length: n}}); a screw whose

@@ -3,9 +3,10 @@ with an exploded picture rendered from the set's own meshes, the parts it adds, 
 BOM's rows, by their ``key``; a screw size used in several steps is listed in each with its count, the counts
 summing to the BOM's), what to do with each fastening, and the known gaps (open checks) that name its parts.
 
-Pictures: the step's parts, coloured by material, moved apart along the step's direction (a digit's halves,
-strip and sheet along its dorsal axis; a part that goes in from above along its way in) beside the parts of the
-earlier steps it goes onto, in grey. No CAD kernel: the meshes are the exported files'.
+Pictures: the step's parts (its PLA parts orange, the others in their material's colour) moved apart along the
+step's direction (a digit's halves, strip and sheet along its dorsal axis; a part that goes in from above along
+its way in) beside the parts of the earlier steps it goes onto (pale blue) and those that go in with it (grey).
+No CAD kernel: the meshes are the exported files'.
 """
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ import numpy as np
 from handcad.core import mesh as M
 from handcad.core.catalogue import colour
 from handcad.core.frames import side_matrix
+from handcad.design.profile import FINGERS
 
 PICTURE_PX = (520, 360)
 CONTEXT_RGB = (0.80, 0.85, 0.93)      # the parts a step goes onto
@@ -25,7 +27,7 @@ CARRIED_RGB = (0.62, 0.62, 0.62)      # earlier parts that go in with it
 STEP_PLA_RGB = (0.95, 0.60, 0.22)     # the step's own printed PLA parts
 SPREAD_MIN_MM = 6.0          # the least gap between exploded parts
 SPREAD_FACTOR = 1.3          # x the largest part's extent along the step's direction
-DIGITS = ("index", "middle", "ring", "pinky", "thumb")
+DIGITS = (*FINGERS, "thumb")
 
 CSS = """
 .step { break-inside: avoid; page-break-inside: avoid; border-top: 0.3mm solid #bbb; padding: 2mm 0; }
@@ -59,7 +61,7 @@ def plan_pictures(record: dict, side: str) -> list[dict]:
     """Per step with parts: {"id", "parts", "carried", "context", "direction", "mode", "spread", "view"}. Mode
     "spread": the parts apart on both sides of where they sit (a digit's halves, strip and sheet along its
     dorsal axis); "out": lifted out along ``direction`` (the way they go in), clear of the ``context`` (the parts
-    they go onto, grey); ``carried``: parts of earlier steps that go in with them (a finger into its socket),
+    they go onto, pale blue); ``carried``: parts of earlier steps that go in with them (a finger into its socket),
     ``spread``: the direction the step's own parts are also moved apart in (or None)."""
     S = side_matrix(side)[:3, :3]
     axes = {d: tuple(S @ v for v in vs) for d, vs in digit_axes(record).items()}
@@ -105,7 +107,6 @@ def exploded_items(plan: dict, meshes: dict, materials: dict) -> list:
     gap = max(SPREAD_MIN_MM, SPREAD_FACTOR * ext) if plan["mode"] == "spread" else max(2 * SPREAD_MIN_MM, 0.5 * ext)
     centre = {n: float(_proj(meshes[n], u).mean()) for n in parts}
     order = sorted(parts, key=lambda n: (centre[n], n))
-    shift = {}
     if plan["mode"] == "spread":
         shift = {n: (k - (len(order) - 1) / 2) * gap for k, n in enumerate(order)}
     else:
@@ -117,14 +118,16 @@ def exploded_items(plan: dict, meshes: dict, materials: dict) -> list:
         step = 0.0 if plan["carried"] else gap
         shift = {n: base + gap + k * step for k, n in enumerate(order)}
         shift.update({n: base + gap for n in plan["carried"]})
+    apart = {}                     # the step's own parts also moved apart across the way in, each to its side
+    if plan["spread"] is not None:
+        v = plan["spread"] / np.linalg.norm(plan["spread"])
+        across = {n: float(_proj(meshes[n], v).mean()) for n in parts}
+        mid = float(np.mean(list(across.values())))
+        apart = {n: v * np.sign(across[n] - mid) * SPREAD_MIN_MM for n in parts}
     items = [(meshes[n], CONTEXT_RGB) for n in ctx]
     for n in moving:
         T = np.eye(4)
-        T[:3, 3] = u * shift.get(n, 0.0)
-        if plan["spread"] is not None and n in parts:
-            v = plan["spread"] / np.linalg.norm(plan["spread"])
-            side = np.sign(float(_proj(meshes[n], v).mean() - np.mean([_proj(meshes[m], v).mean() for m in parts])))
-            T[:3, 3] += v * side * SPREAD_MIN_MM
+        T[:3, 3] = u * shift.get(n, 0.0) + apart.get(n, 0.0)
         rgb = CARRIED_RGB if n in plan["carried"] else step_rgb(materials.get(n, "pla"))
         items.append((M.transformed(meshes[n], T), rgb))
     return items
@@ -263,7 +266,7 @@ def step_lines(record: dict, st: dict, fast: dict) -> list[str]:
         return servo_lines(record, st, fs)
     if sid.startswith("tension_"):
         return tension_lines(record, sid[len("tension_"):], fs)
-    return threading_lines(record, st) + [fastening_line(f) for f in fs]
+    return threading_lines(record, st) + [fastening_line(f) for f in fs] + ([WIRING] if sid == "wiring" else [])
 
 
 WIRING = ("Screw the palm's base plate to the wrist socket (its screws are listed above); the Maestro "
@@ -277,7 +280,8 @@ def render_section(record: dict, bom_rows: list, pictures: dict[str, bytes], che
     fast = {f["id"]: f for f in record.get("fastenings") or []}
     gaps = [c for c in checks if not c.get("ok") and c.get("gap")]
     out = ["<h2>Assembly</h2>", "<p class='small'>Every part goes in at one step; the pictures show the step's parts "
-           "moved apart, the parts it goes onto in grey. Screws are counted per step (a size used in several steps "
+           "moved apart (its printed PLA parts orange), the parts it goes onto pale blue, earlier parts that go in "
+           "with it grey. Screws are counted per step (a size used in several steps "
            "is bought once, in the BOM's total).</p>"]
     told = {}
     for i, st in enumerate(record["steps"], 1):
@@ -297,8 +301,6 @@ def render_section(record: dict, bom_rows: list, pictures: dict[str, bytes], che
         if bought:
             out.append("<p class='small'>Uses:</p><ul class='small'>" + "".join(bought) + "</ul>")
         lines = step_lines(record, st, fast)
-        if st["id"] == "wiring":
-            lines.append(WIRING)
         if lines:
             out.append("<ul>" + "".join(f"<li>{_e(x)}</li>" for x in lines) + "</ul>")
         names = set(st["parts"])

@@ -8,10 +8,10 @@ record (nothing fastens them; :data:`handcad.core.partset.NO_RECORD`).
 * ``fastenings``: the digits' own (``meta["fastenings"]``: clamp, pin, pad, palm, hub, horn and tension
   fastenings; a screw "into palm_back" goes into ``palm_upper``, :data:`~handcad.core.partset.HOSTS`), each
   pulley on its servo's horn (``horn``), each servo on its mount by the tab screws of its bag (``bag``), the
-  lid's screws into the lower piece's rim (``screw``, their stack from the palm's meta ``rim_screws``) and
-  the bay's onto the palm's base plate. Nothing fastens a servo mount to its holder yet (issue 13): the
+  lid's screws into the lower piece's rim (``screw``, their stack from the lid's meta ``rim_screws``). Nothing
+  fastens a servo mount to its holder, nor the wrist bay to the palm, in the record yet (issue 13): the
   retention graph says so.
-* ``steps``: every part in exactly one step (:func:`step_of`), in the order of :data:`STEP_ORDER`; each
+* ``steps``: every part in exactly one step (:func:`step_of`), in the order of :func:`step_order`; each
   step's ``bought`` names the BOM's item keys (:func:`handcad.core.partset.fastener_counts`; a screw is
   bought for the step that drives it).
 * ``tendons``: the palm's route (``palm_lower`` meta ``cable_routes``, from the pulley) then the digit's
@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from handcad.core import templates
-from handcad.core.partset import HOSTS, NO_RECORD, fastener_counts
+from handcad.core.partset import HOSTS, NO_RECORD, fastener_counts, hosted
 from handcad.design.profile import FINGERS
 
 DIGITS = (*FINGERS, "thumb")
@@ -75,18 +75,8 @@ def step_of(name: str) -> str:
     raise ValueError(f"part {name!r} belongs to no assembly step")
 
 
-def _hosted(rec: dict) -> dict:
-    out = dict(rec, joins=[HOSTS.get(n, n) for n in rec["joins"]])
-    if "screw" in rec:
-        s = dict(rec["screw"])
-        s["into"] = HOSTS.get(s["into"], s["into"])
-        s["clearance"] = [HOSTS.get(n, n) for n in s["clearance"]]
-        out["screw"] = s
-    return out
-
-
 def palm_fastenings(names: dict) -> list[dict]:
-    """The palm side's fastenings: pulleys on horns, servos on mounts, the lid's and the bay's screws."""
+    """The palm side's fastenings: pulleys on horns, servos on mounts, the lid's screws."""
     out = []
     for s in SERVOS:
         servo, mount, pulley = f"servo_{s}", f"servo_mount_{s}", f"pulley_{s}"
@@ -96,10 +86,9 @@ def palm_fastenings(names: dict) -> list[dict]:
         if servo in names and pulley in names:
             out.append({"id": f"{pulley}_horn", "kind": "horn", "joins": [servo, pulley], "step": f"servo_{s}",
                         "note": "the pulley on the servo's horn: the horn's centre screw and two screws into the horn"})
-    for holder in ("palm_upper", "wrist_bay"):
-        for i, sc in enumerate(((names.get(holder) or {}).get("rim_screws") or [])):
-            out.append({"id": f"{holder}_s{i + 1}", "kind": "screw", "joins": [*sc["clearance"], sc["into"]],
-                        "step": step_of(holder), "screw": sc})
+    for i, sc in enumerate((names.get("palm_upper") or {}).get("rim_screws") or []):
+        out.append({"id": f"palm_upper_s{i + 1}", "kind": "screw", "joins": [*sc["clearance"], sc["into"]],
+                    "step": step_of("palm_upper"), "screw": sc})
     return out
 
 
@@ -110,30 +99,29 @@ def fastenings_of(parts) -> list[dict]:
         for rec in p.meta.get("fastenings") or []:
             if rec["id"] not in seen:
                 seen.add(rec["id"])
-                out.append(_hosted(rec))
+                out.append(hosted(rec))
     return out + palm_fastenings(names)
 
 
-def _bought(parts, fastenings, steps: list[str]) -> dict[str, dict[str, float]]:
+def _bought(parts, fastenings, steps: list[str], owner_step: dict) -> dict[str, dict[str, float]]:
     """step -> {BOM item key: quantity}: each part's fasteners (as the BOM counts them) in the part's step, a
     recorded screw moved to the step that drives it; a servo in its step; each tendon's line where it is knotted
     into its pulley; the PET sheet where the first insert goes in; the controller and the supply in the wiring
-    step."""
+    step. ``owner_step``: each part's step."""
     out = {s: {} for s in steps}
-    owner_step = {}
     for p in parts:
-        st = step_of(p.name)
-        owner_step[p.name] = st
+        st = owner_step[p.name]
         for item, n in fastener_counts(p.meta, p.quantity).items():
             out[st][item] = out[st].get(item, 0) + n
         if p.family == "servo":
             out[st][f"servo:{p.meta.get('model', '')}"] = 1
     by_name = {p.name: p for p in parts}
+    receivers = {n for n, p in by_name.items() if p.meta.get("fasteners")}
     for f in fastenings:
         if f["kind"] != "screw":
             continue
         s = f["screw"]
-        owner = s["into"] if s["into"] in by_name and s["into"] in _receivers(by_name) else s["clearance"][0]
+        owner = s["into"] if s["into"] in receivers else s["clearance"][0]
         held = fastener_counts(by_name[owner].meta, 1) if owner in by_name else {}
         item = next((k for k in (f"screw:{s['key']}:{s['length_mm']:g}", f"screw:{s['key']}:0") if k in held), None)
         src, dst = owner_step.get(owner), f["step"]
@@ -150,16 +138,11 @@ def _bought(parts, fastenings, steps: list[str]) -> dict[str, dict[str, float]]:
         st = f"servo_{TENDON_SERVO[d]}" if f"servo_{TENDON_SERVO[d]}" in out else f"tension_{d}"
         if st in out:
             out[st][f"tendon:{d}"] = 1
-    pet = next((owner_step[p.name] for p in sorted(parts, key=lambda p: steps.index(owner_step[p.name]))
-                if p.material == "pet"), None)
+    pet = min((steps.index(owner_step[p.name]) for p in parts if p.material == "pet"), default=None)
     if pet is not None:              # the PET sheet the inserts are cut from: where the first insert goes in
-        out[pet]["sheet:pet"] = 1
+        out[steps[pet]]["sheet:pet"] = 1
     out["wiring"].update({"controller": 1, "supply": 1})
     return {s: {k: v for k, v in sorted(b.items()) if v} for s, b in out.items()}
-
-
-def _receivers(by_name) -> set:
-    return {n for n, p in by_name.items() if p.meta.get("fasteners")}
 
 
 def slots_of(parts) -> list[dict]:
@@ -191,7 +174,7 @@ def tendons_of(parts, cable_d: float, mu: float, mu_source: str) -> list[dict]:
                 pts.pop()                       # the route ends where the segment starts (the thumb's mouth)
             pts.append(q)
         pulley = by_name.get(f"pulley_{servo}")
-        anchor = (pulley.meta.get("anchor") if pulley is not None else None) or None
+        anchor = pulley.meta.get("anchor") if pulley is not None else None
         rec = {"id": d, "servo": servo, "cable_d_mm": cable_d, "mu": mu, "mu_source": mu_source, "points": pts,
                "anchor_tip": seg.get("anchor_tip"), "tensioner": seg.get("tensioner"),
                "abduction_invariant": d == "thumb"}
@@ -224,12 +207,13 @@ def assembly_record(parts, design, hw=None):
     mu = float(cable["cable"][cable_key]["friction_on_pla"])
     mats = templates.load("materials")
     fast = fastenings_of(parts)
-    present = {step_of(p.name) for p in parts} | {f"tension_{d}" for d in DIGITS} | {"wiring"}
+    step = {p.name: step_of(p.name) for p in parts}
+    present = set(step.values()) | {f"tension_{d}" for d in DIGITS} | {"wiring"}
     steps = [s for s in step_order() if s in present]
-    bought = _bought(parts, fast, steps)
+    bought = _bought(parts, fast, steps, step)
     out_steps = []
     for s in steps:
-        names = sorted(p.name for p in parts if step_of(p.name) == s)
+        names = sorted(n for n, st in step.items() if st == s)
         out_steps.append({"id": s, "title": title(s, names), "parts": names,
                           "bought": [{"item": k, "quantity": v} for k, v in bought[s].items()],
                           "fastenings": [f["id"] for f in fast if f["step"] == s]})

@@ -3,8 +3,6 @@ bent at theta_4t (``thumb_link2_*``), the strip and PET across the flexion joint
 block. See :mod:`handcad.parts.digits.thumbplan` for the construction."""
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from handcad.core.catalogue import load_hardware
@@ -21,7 +19,7 @@ from handcad.parts.digits.params import DigitParams
 from handcad.parts.digits.shapes import polygon_rings
 from handcad.parts.digits.sheets import section_widths
 from handcad.parts.digits.tension import tension_records
-from handcad.parts.digits.thumbplan import thumb_plan
+from handcad.parts.digits.thumbplan import fillet_arc, thumb_plan
 from handcad.parts.geometry import on_bed, transform
 from handcad.parts.params import PartParams
 
@@ -69,14 +67,12 @@ def _fastenings(lay, F, names, dp, ts):
 
 
 def settled_corner(P, K, N, c, radius, steps: int = 40):
-    """The corner K of a path P -> K -> N whose arc of ``radius`` inscribed at K (tangent to both runs) has its
-    centre at c: K moved until the inscribed arc's centre is c (each step moves the centre about as far as K)."""
+    """The corner K of a path P -> K -> N whose arc of ``radius`` inscribed at K (tangent to both runs,
+    :func:`~handcad.parts.digits.thumbplan.fillet_arc`) has its centre at c: K moved until the inscribed arc's
+    centre is c (each step moves the centre about as far as K)."""
     P, K, N, c = (np.asarray(v, float) for v in (P, K, N, c))
     for _ in range(steps):
-        u, v = (K - P) / np.linalg.norm(K - P), (N - K) / np.linalg.norm(N - K)
-        th = math.acos(float(np.clip(u @ v, -1.0, 1.0)))
-        bis = (v - u) / np.linalg.norm(v - u)
-        err = c - (K + bis * radius / math.cos(th / 2))
+        err = c - fillet_arc(K, K - P, N - K, radius).centre
         K = K + err
         if np.linalg.norm(err) < 1e-7:
             break

@@ -26,8 +26,8 @@ from handcad.parts import clearance as cl
 from handcad.parts.palm.layout import plan_bay
 from handcad.parts.palm.plan import plan_palm
 from handcad.parts.palm.routes import bay_router, bay_routes, palm_routes
-from handcad.parts.palm.shell import (bay_piece, cavity_tools, flange_screws, lower_piece, servo_parts, upper_piece,
-                                      wall_boxes)
+from handcad.parts.palm.shell import (bay_piece, cavity_tools, flange_screws, lower_piece, rim_stack, servo_parts,
+                                      upper_piece, wall_boxes)
 from handcad.parts.palm import wires as W
 from handcad.parts.palm.walls import clear_walls, skin_tools, wall_planes, wall_slabs
 from handcad.parts.part import Part
@@ -51,8 +51,9 @@ def build_palm(design, geoms, params, hw) -> list[Part]:
                       params.pocket_skin + params.pocket_skin_margin)
     rim_xy, base_xy = flange_screws(pp)
     lower_exits, bay_exits = W.plan_exits(pp, routes, base_xy, parts)
-    parts.append(lower_piece(pp, tools, routes, skin, rim_xy, base_xy, lower_exits))
-    parts.append(upper_piece(pp, rim_xy))
+    rim_st = rim_stack(pp)                    # the lid's screws: one stack for the rim's pilots and the lid's holes
+    parts.append(lower_piece(pp, tools, routes, skin, rim_xy, base_xy, rim_st, lower_exits))
+    parts.append(upper_piece(pp, rim_xy, rim_st))
     if pp.bay_b is not None:
         parts.append(bay_piece(pp, base_xy, bay_exits))
     return parts

@@ -106,10 +106,11 @@ def holes(xy, d, z0=-BIG, z1=BIG):
     return [cylinder(d / 2, (x, y, z0), (x, y, z1)) for x, y in xy]
 
 
-def lower_piece(pp, tools, routes, skin, rim_xy, base_xy, exits=()) -> Part:
+def lower_piece(pp, tools, routes, skin, rim_xy, base_xy, rim_st, exits=()) -> Part:
     """palm_lower: the box, its flange rim, the abduction housing and the base plate, pocketed by the swept
     regions, hollowed by ``tools``, its screw holes, the guide tubes and the skin tools' cut-throughs, and the
-    wire exits ``exits`` ((tool, record), :mod:`.wires`) through its floor."""
+    wire exits ``exits`` ((tool, record), :mod:`.wires`) through its floor; ``rim_st``: the lid screws' stack
+    (:func:`rim_stack`)."""
     params, foot, ab, z_bot, z_split = pp.params, pp.foot, pp.ab, pp.z_bot, pp.z_split
     fl, ft, ps = params.flange_margin, params.flange_thickness, pp.hw.palm_screw
     lower = box(foot[0, 0], foot[1, 0], foot[0, 1], foot[1, 1], z_bot, z_split)
@@ -135,7 +136,7 @@ def lower_piece(pp, tools, routes, skin, rim_xy, base_xy, exits=()) -> Part:
     lower_s, webs = cut_webs(lower_s, params, [(x, y, z_split - rt, z_split, r_boss) for x, y in rim_xy]
                              + [(x, y, z_bot, z_bot + ft, r_boss) for x, y in base_xy])
     fast_lower = {ps.key: len(rim_xy) + (len(base_xy) if pp.bay_b is None else 0)}
-    lengths = {ps.key: {f"{rim_stack(pp).length:g}": len(rim_xy)}} if rim_xy else {}
+    lengths = {ps.key: {f"{rim_st.length:g}": len(rim_xy)}} if rim_xy else {}
     return Part("palm_lower", "palm", "pla", 1, lower_s, "palm", on_bed(lower_s, np.eye(4), np.eye(4)),
                 {"layout": pp.layout, "screw": ps.key, "wrist_flange": pp.bay_b is None, "z_split_mm": z_split,
                  "sweep_islands_removed_mm3": islands_lower, "fasteners": fast_lower, "fastener_lengths": lengths,
@@ -151,8 +152,9 @@ def cut_webs(shape, params, screws=()):
                          params.web_island_max, keep)
 
 
-def upper_piece(pp, rim_xy) -> Part:
-    """palm_upper: the lid plate, pocketed, with the finger columns, the lid channels and the rim screws' holes."""
+def upper_piece(pp, rim_xy, rim_st) -> Part:
+    """palm_upper: the lid plate, pocketed, with the finger columns, the lid channels and the rim screws' holes
+    (``rim_st``: their stack, :func:`rim_stack`; a counterbore where it has one)."""
     params, foot = pp.params, pp.foot
     fl, ps = params.flange_margin, pp.hw.palm_screw
     lid = box(foot[0, 0] - fl, foot[1, 0] + fl, foot[0, 1] - fl, foot[1, 1] + fl, pp.z_split, pp.z_lid_top)
@@ -164,29 +166,31 @@ def upper_piece(pp, rim_xy) -> Part:
     lid_s, cut_off = skin_cut(lid_s, pp.z_split, pp.z_lid_top, params.pocket_skin + params.pocket_skin_margin,
                               params.skin_cut_island_max)
     islands_lid += cut_off
-    st = rim_stack(pp)
-    bores = [cylinder(ps.head_diameter_mm / 2 + params.part_clearance / 2, (x, y, pp.z_lid_top - st.recess), (x, y, pp.z_lid_top + 1))
-             for x, y in rim_xy] if st.recess > 0 else []
+    bores = [cylinder(ps.head_diameter_mm / 2 + params.part_clearance / 2, (x, y, pp.z_lid_top - rim_st.recess), (x, y, pp.z_lid_top + 1))
+             for x, y in rim_xy] if rim_st.recess > 0 else []
     lid_s = cut(fuse(lid_s, *pp.columns.values()), *pp.column_tools, *lid_tools, *holes(rim_xy, ps.clearance_diameter_mm),
                 *bores)
     lid_s, webs = cut_webs(lid_s, params, [(x, y, pp.z_split, pp.z_lid_top, ps.head_diameter_mm / 2) for x, y in rim_xy])
     return Part("palm_upper", "palm", "pla", 1, lid_s, "palm", on_bed(lid_s, np.eye(4), np.eye(4)),
                 {"layout": pp.layout, "screw": ps.key, "column_depth_mm": params.column_depth, "thin_webs": webs,
-                 "sweep_islands_removed_mm3": islands_lid, "fasteners": {}, "rim_screws": rim_screws(pp, rim_xy)})
+                 "sweep_islands_removed_mm3": islands_lid, "fasteners": {}, "rim_screws": rim_screws(pp, rim_xy, rim_st)})
 
 
 def _rim_rules(pp):
+    """The lid screw (the digits' ISO 4762 catalogue) and the digits' stack rules for a through pilot."""
     from handcad.parts.digits import stack as S
     from handcad.parts.digits.catalogue import screw
     from handcad.parts.digits.params import DigitParams
-    dp, sc = DigitParams(), screw(pp.hw.palm_screw.key)
-    return S, sc, S.Rules(dp.engagement_d * sc.d, dp.tip_clearance_min, 0.0, dp.head_wall_min)
+    dp = DigitParams()
+    sc = screw(pp.hw.palm_screw.key)
+    return sc, S.Rules(dp.engagement_d * sc.d, dp.tip_clearance_min, 0.0, dp.head_wall_min)
 
 
 def rim_stack(pp):
     """The lid screws' stack (:func:`handcad.parts.digits.stack.solve`): from the lid's top face through the lid
     into the rim's through pilot; a counterbore in the lid only where no series length fits without one."""
-    S, sc, rules = _rim_rules(pp)
+    from handcad.parts.digits import stack as S
+    sc, rules = _rim_rules(pp)
     t_lid, rt = pp.z_lid_top - pp.z_split, pp.params.rim_thickness
     try:
         return S.solve(sc.key, sc.lengths, t_lid, t_lid, t_lid + rt, rules, what="palm_upper rim screw")
@@ -195,12 +199,12 @@ def rim_stack(pp):
                        what="palm_upper rim screw")
 
 
-def rim_screws(pp, rim_xy) -> list[dict]:
+def rim_screws(pp, rim_xy, st) -> list[dict]:
     """The lid's screws in the assembly record's format (:mod:`handcad.check.record`): from the lid's top face
     (or its counterbore) down through its clearance hole into the lower piece's rim, a through pilot: the
-    rules are the digits' (thread engagement >= engagement_d x d, the tip tip_clearance_min inside the rim)."""
-    S, sc, rules = _rim_rules(pp)
-    st = rim_stack(pp)
+    rules are the digits' (thread engagement >= engagement_d x d, the tip tip_clearance_min inside the rim);
+    ``st``: their stack (:func:`rim_stack`)."""
+    sc, rules = _rim_rules(pp)
     ps = pp.hw.palm_screw
     return [{"key": sc.key, "d_mm": sc.d, "length_mm": st.length, "head_d_mm": sc.head_d, "head_h_mm": sc.head_h,
              "seat": [round(float(x), 4), round(float(y), 4), round(float(pp.z_lid_top - st.recess), 4)],
