@@ -261,7 +261,7 @@ def test_the_exports_screw_checks_measure_every_v2_screw_and_refuse_broken_ones(
     rep = parts_screw_checks(model, limits)
     rows = [r for r in rep.results if r.name.startswith("screw_")]
     n_screws = len({r.parts[0] for r in rows})
-    assert n_screws == 4 * 7 + 9 and rep.ok, [r for r in rep.results if not r.ok]   # per finger 7, the thumb 9
+    assert n_screws == 4 * 7 + 9 + 5 * 2 and rep.ok, [r for r in rep.results if not r.ok]   # per finger 7, thumb 9, mount 2
     # the horn solid: fill its holes
     g = model.parts["servo_thumb_abduction"]
     lo, hi = np.asarray(g.mesh_world.bounds[0]), np.asarray(g.mesh_world.bounds[1])

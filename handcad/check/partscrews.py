@@ -1,5 +1,5 @@
-"""The screws a part set without an assembly record still records on its parts (the v2 digits' ``fastenings``
-meta: their clamp, palm, hub, horn and tension screws), measured on the meshes as a record's are
+"""The screws a part set without an assembly record still records on its parts (the ``fastenings`` meta: the v2
+digits' clamp, palm, hub, horn and tension screws, the servo mounts' wall screws), measured on the meshes as a record's are
 (:func:`handcad.check.screws.screw_geometry`: engagement, tip clearance, floor, shank, head and bearing).
 
 A digit's screw into "palm_back" goes into the palm piece that holds its socket, ``palm_upper``. The driver's

@@ -192,9 +192,13 @@ def servo_lines(record: dict, st: dict, fs: list) -> list[str]:
     servo = next((n for n in st["parts"] if n.startswith("servo_") and not n.startswith("servo_mount_")), None)
     mount = next((n for n in st["parts"] if n.startswith("servo_mount_")), None)
     out = [BENCH] + [fastening_line(f) for f in by_kind["bag"]]
+    walls = [f for f in by_kind["screw"] if f["screw"]["into"] == mount]
     if mount:
-        out.append(f"set {mount} (with its servo) into palm_lower against its wall, the servo's shaft as the picture "
-                   "shows; nothing screws the mount to the palm yet (issue 13): bond it there (cyanoacrylate on PLA)")
+        holder = walls[0]["screw"]["clearance"][0] if walls else "palm_lower"
+        out.append(f"set {mount} (with its servo) into {holder} against its wall, the servo's shaft as the picture "
+                   "shows, its bosses' holes on the wall's holes" + ("" if walls else
+                   "; nothing screws this mount to its wall: bond it there (cyanoacrylate on PLA)"))
+        out += [fastening_line(f) + ", from outside the hand" for f in walls]
     if servo:
         out.append(f"pass {servo}'s lead, plug first, to the palm's wire exit now, before the next servo covers the floor")
     here = [t for t in _tendons(record) if (t.get("anchor_pulley") or {}).get("part") in st["parts"]]
@@ -210,7 +214,7 @@ def servo_lines(record: dict, st: dict, fs: list) -> list[str]:
                    f"two lengths), pull a bight at its middle through the {ap['d_mm']:g} mm anchor hole into the knot "
                    "bore, tie an overhand knot on the bight there and pull it home; wind both tails once round the "
                    "groove in the direction the servo turns to close, their free ends out")
-    out += [fastening_line(f) for f in by_kind["horn"] + by_kind["screw"]]
+    out += [fastening_line(f) for f in by_kind["horn"] + [f for f in by_kind["screw"] if f not in walls]]
     return out
 
 

@@ -70,6 +70,10 @@ class PartParams:
     part_clearance: float = 1.0           # between servos/pulleys/horns and anything else
     mount_plate_thickness: float = 3.0
     mount_plate_margin: float = 1.5       # plate beyond the flange outline (wall beside the case cut-out: this - servo_clearance)
+    mount_boss_depth: float = 7.0         # a mount's screw boss, from its wall along the wall screw: the M2's 4 mm
+                                          # thread (2 x d) + the tip's 0.3 + the floor's 0.8 + the series' 2 mm step
+    mount_boss_extra: float = 3.0         # the boss beyond the plate's face away from the flange (6 mm with the plate)
+    mount_boss_wall: float = 1.6          # at least this round the wall screw's pilot across the boss
     pulley_min_radius: float = 5.0        # groove radius lower bound (hub over the horn screws)
     pulley_flange: float = 1.5            # the lower flange's height over the groove
     pulley_flange_thickness: float = 1.0  # the lower flange (on the bed when printed)

@@ -5,12 +5,12 @@ flexures, gathered from what the builders record on the parts (no CAD kernel).
 Only a set whose digits are all v2 (:mod:`handcad.parts.digits`) has one: the v1 digits have nothing to
 record (nothing fastens them; :data:`handcad.core.partset.NO_RECORD`).
 
-* ``fastenings``: the digits' own (``meta["fastenings"]``: clamp, pin, pad, palm, hub, horn and tension
-  fastenings; a screw "into palm_back" goes into ``palm_upper``, :data:`~handcad.core.partset.HOSTS`), each
+* ``fastenings``: the parts' own (``meta["fastenings"]``: the digits' clamp, pin, pad, palm, hub, horn and
+  tension fastenings, a screw "into palm_back" going into ``palm_upper``, :data:`~handcad.core.partset.HOSTS`;
+  each servo mount's screws from outside through its holder's wall), each
   pulley on its servo's horn (``horn``), each servo on its mount by the tab screws of its bag (``bag``), the
   lid's screws into the lower piece's rim (``screw``, their stack from the lid's meta ``rim_screws``). Nothing
-  fastens a servo mount to its holder, nor the wrist bay to the palm, in the record yet (issue 13): the
-  retention graph says so.
+  fastens the wrist bay to the palm in the record yet (issue 13): the retention graph says so.
 * ``steps``: every part in exactly one step (:func:`step_of`), in the order of :func:`step_order`; each
   step's ``bought`` names the BOM's item keys (:func:`handcad.core.partset.fastener_counts`; a screw is
   bought for the step that drives it).

@@ -39,7 +39,7 @@ def build_palm(design, geoms, params, hw) -> list[Part]:
     if pp.place is None:
         pp.place, pp.bay_b, pp.bay_holes, pp.bay_shift = plan_bay(pp.radii, hw, params, pp.foot, pp.z_bot, pp.ab,
                                                                   pp.r_notch, pp.r_hole, pp.r_tube, partial(bay_router, pp))
-    parts = servo_parts(pp)
+    parts, mount_tools = servo_parts(pp)
     # the thumb pockets, widened where their ends would meet a wall face at a feather angle
     planes = wall_planes([(pp.foot, pp.w), (pp.ab, pp.w)])
     pp.sweep_tools += cl.thumb_tools(clear_walls(pp.bands, planes, params.feather_angle_deg))
@@ -52,9 +52,10 @@ def build_palm(design, geoms, params, hw) -> list[Part]:
     rim_xy, base_xy = flange_screws(pp)
     lower_exits, bay_exits = W.plan_exits(pp, routes, base_xy, parts)
     rim_st = rim_stack(pp)                    # the lid's screws: one stack for the rim's pilots and the lid's holes
-    parts.append(lower_piece(pp, tools, routes, skin, rim_xy, base_xy, rim_st, lower_exits))
+    parts.append(lower_piece(pp, tools, routes, skin, rim_xy, base_xy, rim_st, lower_exits,
+                             mount_tools.get("palm_lower", ())))
     parts.append(upper_piece(pp, rim_xy, rim_st))
     if pp.bay_b is not None:
-        parts.append(bay_piece(pp, base_xy, bay_exits))
+        parts.append(bay_piece(pp, base_xy, bay_exits, mount_tools.get("wrist_bay", ())))
     return parts
 

@@ -16,10 +16,14 @@ from handcad.parts.palm.webs import cut_thin_webs
 from handcad.parts.part import Part
 
 
-def servo_parts(pp) -> list[Part]:
-    """Each servo (the thumb-abduction one too), its mount plate out to its wall, and a cable servo's pulley."""
+FLIP_X = np.diag([1.0, -1.0, -1.0, 1.0])       # a mount prints flange face down, its bosses up
+
+
+def servo_parts(pp) -> tuple[list[Part], dict]:
+    """Each servo (the thumb-abduction one too), its mount plate out to its wall, screwed to it through the wall
+    (:func:`wall_screws`), and a cable servo's pulley; and {holder: [tools]}: the wall screws' holes."""
     params, hw, w = pp.params, pp.hw, pp.w
-    parts = []
+    parts, holder_tools = [], {}
     for n, p in dict(pp.place, thumb_abduction=pp.abd).items():
         env = transform(sv.envelope(p.spec), p.T)
         holes = pp.digits.horn_holes(n)              # where the digits screw into the horn (its moulded holes)
@@ -33,11 +37,21 @@ def servo_parts(pp) -> list[Part]:
         wall = pp.y_back if n != "thumb_abduction" else max(pp.y_back, pp.ab[1, 1] - w)
         if pp.bay_b is not None and n != "thumb_abduction":   # bay: front row to the front wall, back row to the back
             wall = pp.bay_b[0, 1] + w if p.meta["row"] == 0 else pp.bay_b[1, 1] - w
-        mount = sv.mount_shape(p.spec, params, p.T, wall, hw.finger_screw.tap_diameter_mm)
-        parts.append(Part(f"servo_mount_{n}", "servo_mount", "pla", 1, mount, "palm", on_bed(mount, inv, np.eye(4)),
+        holder = "wrist_bay" if pp.bay_b is not None and n != "thumb_abduction" else "palm_lower"
+        sites = sv.mount_screw_sites(p.spec, params, p.T, wall, hw.finger_screw.tap_diameter_mm)
+        screws, pilots, tools = wall_screws(pp, holder, f"servo_mount_{n}", sites)
+        holder_tools.setdefault(holder, []).extend(tools)
+        mount = sv.mount_shape(p.spec, params, p.T, wall, hw.finger_screw.tap_diameter_mm, sites, pilots)
+        lengths = {}
+        for sc in screws:
+            lengths[f"{sc['length_mm']:g}"] = lengths.get(f"{sc['length_mm']:g}", 0) + 1
+        parts.append(Part(f"servo_mount_{n}", "servo_mount", "pla", 1, mount, "palm", on_bed(mount, inv, FLIP_X),
                           {"servo": n, "screw": "servo tab screws (bag)", "clearance_mm": params.servo_clearance,
-                           "fasteners": {"servo_tab": 2},
-                           "holder": "wrist_bay" if pp.bay_b is not None and n != "thumb_abduction" else "palm_lower"}))
+                           "fasteners": {"servo_tab": 2, **({hw.finger_screw.key: len(screws)} if screws else {})},
+                           "fastener_lengths": {hw.finger_screw.key: lengths} if screws else {},
+                           "holder": holder, "wall_sites_unscrewed": len(sites) - len(screws),
+                           "fastenings": [{"id": f"servo_mount_{n}_s{i + 1}", "kind": "screw", "joins": [holder, sc["into"]],
+                                           "step": f"servo_{n}", "screw": sc} for i, sc in enumerate(screws)]}))
         if p.radius is not None:
             anchor = pl.anchor_local(p.radius, p.spec, params, hw.cable_diameter_mm, hw.finger_screw.head_diameter_mm)
             pul = transform(pl.pulley_local(p.radius, p.spec, params, hw.finger_screw.clearance_diameter_mm, anchor), p.T)
@@ -45,7 +59,115 @@ def servo_parts(pp) -> list[Part]:
                               dict(pp.pmeta[n], servo=n, groove_width_mm=params.pulley_groove_width,
                                    fasteners={hw.finger_screw.key: 2, "servo_horn": 1},
                                    anchor=_world_anchor(anchor, p.T))))
-    return parts
+    return parts, holder_tools
+
+
+def holder_boxes(pp, holder: str) -> list[np.ndarray]:
+    """The (2, 3) boxes a mount's holder is built from before it is hollowed: palm_lower's box, the abduction
+    housing, the rim and the base plate; the wrist bay's box, its flange and its top flange."""
+    params, foot, z_bot = pp.params, pp.foot, pp.z_bot
+    fl, ft = params.flange_margin, params.flange_thickness
+    if holder == "wrist_bay":
+        bay_b = pp.bay_b
+        top = np.array([np.minimum(bay_b[0, :2], foot[0]) - fl, np.maximum(bay_b[1, :2], foot[1]) + fl])
+        return [bay_b.copy(), np.array([[*(bay_b[0, :2] - fl), bay_b[0, 2]], [*(bay_b[1, :2] + fl), bay_b[0, 2] + ft]]),
+                np.array([[*top[0], z_bot - ft], [*top[1], z_bot]])]
+    ab, z_split = pp.ab, pp.z_split
+    return [np.array([[*foot[0], z_bot], [*foot[1], z_split]]), np.array([[*ab[0, :2], z_bot], [*ab[1, :2], ab[1, 2]]]),
+            np.array([[*(foot[0] - fl), z_split - params.rim_thickness], [*(foot[1] + fl), z_split]]),
+            np.array([[*(foot[0] - fl), z_bot], [*(foot[1] + fl), z_bot + ft]])]
+
+
+def wall_reach(boxes, at, out_dir) -> float:
+    """How far solid material runs from ``at`` along ``out_dir`` (an axis) through the touching ``boxes``."""
+    i = int(np.argmax(np.abs(out_dir)))
+    sg = float(np.sign(out_dir[i]))
+    ivs = [(b[0, i], b[1, i]) for b in boxes if all(b[0, k] <= at[k] <= b[1, k] for k in range(3) if k != i)]
+    cur, moved = float(at[i]), True
+    while moved:
+        moved = False
+        for lo, hi in ivs:
+            if sg > 0 and lo <= cur + 1e-9 and hi > cur + 1e-9:
+                cur, moved = hi, True
+            elif sg < 0 and hi >= cur - 1e-9 and lo < cur - 1e-9:
+                cur, moved = lo, True
+    return abs(cur - float(at[i]))
+
+
+def _mount_rules(pp):
+    """The wall screw (the digits' ISO 4762 catalogue, the finger screw's size) and the digits' rules for a
+    blind pilot."""
+    from handcad.parts.digits import stack as S
+    from handcad.parts.digits.catalogue import screw
+    from handcad.parts.digits.params import DigitParams
+    dp = DigitParams()
+    sc = screw(pp.hw.finger_screw.key)
+    return sc, S.Rules(dp.engagement_d * sc.d, dp.tip_clearance_min, dp.floor_min, dp.head_wall_min)
+
+
+SPOT_FACE_MM = 0.3         # a wall screw's head relieved into a flange beside it sits on a spot face this deep
+
+
+def _disc_dirs(ax, n: int = 8) -> list[np.ndarray]:
+    """n unit directions across the axis ``ax`` (one of x, y, z), round a disc."""
+    i = int(np.argmax(np.abs(ax)))
+    u, v = np.eye(3)[(i + 1) % 3], np.eye(3)[(i + 2) % 3]
+    return [np.cos(a) * u + np.sin(a) * v for a in 2 * np.pi * np.arange(n) / n]
+
+
+def wall_screws(pp, holder: str, mount: str, sites) -> tuple[list[dict], list, list]:
+    """The screws through the holder's wall into a mount's bosses (``sites``,
+    :func:`handcad.parts.servo.mount_screw_sites`): (records in the assembly record's format, the mount's
+    pilots, the holder's clearance holes and counterbores). Each screw is driven from outside the hand, its
+    head on the wall's outer face (through a rim or flange where the wall has one there; a flange beside the
+    axis that the head's disc would meet is relieved round the head and its driver); its length from the
+    digits' stack solver, a counterbore only where no series length fits without one; a site where none fits
+    gets no screw (the retention check then finds the mount unheld)."""
+    from handcad.parts.digits import stack as S
+    from handcad.parts.digits.shapes import teardrop
+    sc, rules = _mount_rules(pp)
+    boxes = holder_boxes(pp, holder)
+    depth = pp.params.mount_boss_depth
+    recs, pilots, tools = [], [], []
+    for st in sites:
+        at, ax = np.asarray(st["at"], float), np.asarray(st["axis"], float)
+        t = wall_reach(boxes, at - 1e-6 * ax, -ax)
+        if t <= 0:
+            continue
+        # where the head's disc reaches a flange standing out of the wall beside the axis, the flange is relieved
+        # round the head and its driver, from a spot face SPOT_FACE_MM into the wall (no tool face on the wall's)
+        r_head = (sc.head_d + pp.params.part_clearance) / 2
+        t_head = max(wall_reach(boxes, at - 1e-6 * ax + r_head * d, -ax) for d in _disc_dirs(ax))
+        spot = SPOT_FACE_MM if t_head > t + 1e-6 else 0.0
+        t_out, t = t, t - spot
+        what = f"{mount} wall screw"
+        stack = None
+        for rmax in (0.0, max(0.0, t - rules.head_wall_min)):
+            try:
+                stack = S.solve(sc.key, sc.lengths, t, t, t + depth, rules, recess_max=rmax, what=what)
+                break
+            except InputError:
+                continue
+        if stack is None:
+            continue
+        outer = at - t * ax                     # the seat's face: the wall's outer face, or the spot face
+        up = (0.0, 0.0, 1.0)
+        pilots.append(teardrop(sc.pilot_d / 2, at - ax, outer + stack.pilot_bottom * ax, st["up"]))
+        tools.append(teardrop(sc.clear_d / 2, at + ax, outer - ax, up))
+        if stack.recess > 0:
+            tools.append(teardrop(r_head, outer + stack.recess * ax, outer - ax, up))
+        if spot:
+            tools.append(teardrop(r_head, outer + stack.recess * ax, outer - (t_head - t_out + spot + 1) * ax, up))
+        seat = outer + stack.recess * ax
+        recs.append({"key": sc.key, "d_mm": sc.d, "length_mm": stack.length, "head_d_mm": sc.head_d,
+                     "head_h_mm": sc.head_h, "seat": [round(float(v), 4) for v in seat],
+                     "axis": [float(v) for v in ax], "body": "palm", "clearance": [holder], "into": mount,
+                     "rule": "tap", "pilot_d_mm": sc.pilot_d, "clear_d_mm": sc.clear_d,
+                     "engagement_min_mm": round(rules.engagement_min, 4),
+                     "tip_clearance_min_mm": rules.tip_clearance_min, "floor_min_mm": rules.floor_min,
+                     "head_wall_min_mm": rules.head_wall_min, "driver_d_mm": sc.driver_d,
+                     "recess_mm": round(stack.recess, 4), "stack": stack.figures(), "standard": sc.standard})
+    return recs, pilots, tools
 
 
 def _world_anchor(anchor, T) -> dict:
@@ -106,20 +228,15 @@ def holes(xy, d, z0=-BIG, z1=BIG):
     return [cylinder(d / 2, (x, y, z0), (x, y, z1)) for x, y in xy]
 
 
-def lower_piece(pp, tools, routes, skin, rim_xy, base_xy, rim_st, exits=()) -> Part:
-    """palm_lower: the box, its flange rim, the abduction housing and the base plate, pocketed by the swept
-    regions, hollowed by ``tools``, its screw holes, the guide tubes and the skin tools' cut-throughs, and the
-    wire exits ``exits`` ((tool, record), :mod:`.wires`) through its floor; ``rim_st``: the lid screws' stack
-    (:func:`rim_stack`)."""
-    params, foot, ab, z_bot, z_split = pp.params, pp.foot, pp.ab, pp.z_bot, pp.z_split
-    fl, ft, ps = params.flange_margin, params.flange_thickness, pp.hw.palm_screw
-    lower = box(foot[0, 0], foot[1, 0], foot[0, 1], foot[1, 1], z_bot, z_split)
-    # abduction servo housing (where it reaches out of the palm box: in front, or behind a thin palm)
-    extra = [box(ab[0, 0], ab[1, 0], ab[0, 1], ab[1, 1], z_bot, ab[1, 2])]
+def lower_piece(pp, tools, routes, skin, rim_xy, base_xy, rim_st, exits=(), mount_tools=()) -> Part:
+    """palm_lower: the box, the abduction housing, its flange rim and the base plate (:func:`holder_boxes`),
+    pocketed by the swept regions, hollowed by ``tools``, its screw holes, the guide tubes and the skin tools'
+    cut-throughs, the wire exits ``exits`` ((tool, record), :mod:`.wires`) through its floor and the servo
+    mounts' wall screws' holes ``mount_tools``; ``rim_st``: the lid screws' stack (:func:`rim_stack`)."""
+    params, z_bot, z_split = pp.params, pp.z_bot, pp.z_split
+    ft, ps = params.flange_thickness, pp.hw.palm_screw
     rt = params.rim_thickness
-    rim = box(foot[0, 0] - fl, foot[1, 0] + fl, foot[0, 1] - fl, foot[1, 1] + fl, z_split - rt, z_split)
-    base_plate = box(foot[0, 0] - fl, foot[1, 0] + fl, foot[0, 1] - fl, foot[1, 1] + fl, z_bot, z_bot + ft)
-    lower_s, islands_lower = pocket(fuse(lower, rim, *extra, base_plate), pp.sweep_tools)
+    lower_s, islands_lower = pocket(fuse(*(box(*b.T.ravel()) for b in holder_boxes(pp, "palm_lower"))), pp.sweep_tools)
     # screws: the lid's into the rim's tapped holes; the base plate's into the wrist socket (palm layout,
     # tapped: the socket's screws) or through it into the wrist bay's top flange (bay layout)
     base_d = ps.tap_diameter_mm if pp.bay_b is None else ps.clearance_diameter_mm
@@ -130,8 +247,8 @@ def lower_piece(pp, tools, routes, skin, rim_xy, base_xy, rim_st, exits=()) -> P
     if skin:           # pieces of wall the cut-through columns cut off are dropped (like the sweep islands)
         lower_s, islands_skin = pocket(lower_s, skin)
         islands_lower += islands_skin
-    if exits:
-        lower_s = cut(lower_s, *(t for t, _ in exits))
+    if exits or mount_tools:
+        lower_s = cut(lower_s, *(t for t, _ in exits), *mount_tools)
     r_boss = ps.head_diameter_mm / 2
     lower_s, webs = cut_webs(lower_s, params, [(x, y, z_split - rt, z_split, r_boss) for x, y in rim_xy]
                              + [(x, y, z_bot, z_bot + ft, r_boss) for x, y in base_xy])
@@ -215,22 +332,20 @@ def rim_screws(pp, rim_xy, st) -> list[dict]:
              "recess_mm": round(st.recess, 4), "stack": st.figures(), "standard": sc.standard} for x, y in rim_xy]
 
 
-def bay_piece(pp, base_xy, exits=()) -> Part:
+def bay_piece(pp, base_xy, exits=(), mount_tools=()) -> Part:
     """wrist_bay: the box below the palm holding the cable servos, its own flange into the wrist socket and
-    a top flange that also reaches under the palm's base plate (its screw holes), and the wire exits
-    ``exits`` ((tool, record), :mod:`.wires`) through its floor."""
-    params, foot, z_bot, bay_b, w = pp.params, pp.foot, pp.z_bot, pp.bay_b, pp.w
-    fl, ft, ps = params.flange_margin, params.flange_thickness, pp.hw.palm_screw
-    top = np.array([np.minimum(bay_b[0, :2], foot[0]) - fl, np.maximum(bay_b[1, :2], foot[1]) + fl])
+    a top flange that also reaches under the palm's base plate (its screw holes; :func:`holder_boxes`), the
+    wire exits ``exits`` ((tool, record), :mod:`.wires`) through its floor and the servo mounts' wall screws'
+    holes ``mount_tools``."""
+    params, z_bot, bay_b, w = pp.params, pp.z_bot, pp.bay_b, pp.w
+    ft, ps = params.flange_thickness, pp.hw.palm_screw
     bay_xy = screw_corners(pp, bay_b[:, :2], bay_b[0, 2], bay_b[0, 2] + ft)      # the bay's own flange into the wrist socket
-    bay = fuse(box(*bay_b.T.ravel()),
-               box(bay_b[0, 0] - fl, bay_b[1, 0] + fl, bay_b[0, 1] - fl, bay_b[1, 1] + fl, bay_b[0, 2], bay_b[0, 2] + ft),
-               box(top[0, 0], top[1, 0], top[0, 1], top[1, 1], z_bot - ft, z_bot))
+    bay = fuse(*(box(*b.T.ravel()) for b in holder_boxes(pp, "wrist_bay")))
     bay = cut(bay, box(bay_b[0, 0] + w, bay_b[1, 0] - w, bay_b[0, 1] + w, bay_b[1, 1] - w, bay_b[0, 2] + params.palm_floor, z_bot + 1),
               *holes(base_xy, ps.tap_diameter_mm, z_bot - ft - 1, z_bot + 1),
               *holes(bay_xy, ps.tap_diameter_mm, bay_b[0, 2] - 1, bay_b[0, 2] + ft + 1))
-    if exits:
-        bay = cut(bay, *(t for t, _ in exits))
+    if exits or mount_tools:
+        bay = cut(bay, *(t for t, _ in exits), *mount_tools)
     return Part("wrist_bay", "wrist_bay", "pla", 1, bay, "palm", on_bed(bay, np.eye(4), np.eye(4)),
                 {"layout": pp.layout, "screw": ps.key, "wrist_flange": True,
                  "fasteners": {ps.key: len(base_xy) + len(bay_xy)}, "wire_exits": [r for _, r in exits]})
