@@ -229,7 +229,7 @@ def test_the_thumbs_root_bend_keeps_its_wall_under_the_palmar_face(adult_design,
 def test_the_adult_set_builds_with_the_v2_digits(adult_design, tmp_path):
     """The adult profile (seed 0, as make parts) with --digits 2: every check passes but the palm's named gaps
     (its wrist bay's overhangs too, and the leads' way out of the packed bay: the adult's cable servos are in
-    the bay)."""
+    the bay); the bay and every servo mount are screwed on."""
     from handcad.export.folder import export_set
     from handcad.parts import build_parts
     parts = build_parts(adult_design, PartParams(digits_version=2))
@@ -241,6 +241,12 @@ def test_the_adult_set_builds_with_the_v2_digits(adult_design, tmp_path):
     rows = {(r["name"], tuple(r["parts"])): r for r in checks["checks"]}
     assert all(rows[("base_bends_first", (f,))]["ok"] for f in FINGERS)
     assert all(r["figure"] <= 0.3 for r in checks["checks"] if r["name"] == "tendon_length_abduction")
+    # the wrist bay is screwed to the palm (the base plate's screws into its 8 mm top flange) and each mount to
+    # the bay's wall: only the pinky's pad and the thumb (its hub screws out of a driver's reach) stay unheld
+    bay_screws = [r for r in checks["checks"] if r["parts"] and str(r["parts"][0]).startswith("wrist_bay_s")]
+    assert bay_screws and all(r["ok"] for r in bay_screws)
+    (ret,) = [r for r in checks["checks"] if r["name"] == "retention" and r["figure"] is not None]
+    assert {p for p in ret["parts"] if not p.startswith("thumb_")} == {"pinky_link2_pad"}
 
 
 def test_the_exports_screw_checks_measure_every_v2_screw_and_refuse_broken_ones(v2_set):

@@ -39,13 +39,14 @@ def test_bom_has_a_row_per_part_and_item(paper_set):
     assert any("Maestro" in r["item"] for r in rows)
     assert len([r for r in rows if "tendon" in r["item"]]) == 5          # index, middle, ring, pinky, thumb
     assert any(r["kind"] == "cut" and r["material"] == "pet" for r in rows)
-    # fasteners counted from the CAD: the paper design's 30 M2 and 8 M2.5 (the lid's four, their length from the
-    # rim's stack, and the base plate's four into the wrist socket, the catalogue's M2.5 x 10)
+    # fasteners counted from the CAD: the paper design's 40 M2 (30 in the digits and pulleys, two per servo mount
+    # through the palm's back wall) and 8 M2.5 (the lid's four, their length from the rim's stack, and the base
+    # plate's four into the wrist socket, the catalogue's M2.5 x 10)
     screws = {}
     for r in rows:
         if "screw" in r["item"] and "M" in r["item"][:2]:
             screws[r["item"].split()[0]] = screws.get(r["item"].split()[0], 0.0) + float(r["quantity"])
-    assert screws == {"M2": 30, "M2.5": 8}
+    assert screws == {"M2": 40, "M2.5": 8}
     assert any(r["item"].startswith("M2.5 x") and "ISO 4762" in r["item"] and float(r["quantity"]) == 4 for r in rows)
     for r in rows:
         assert r["source"] and float(r["quantity"]) > 0

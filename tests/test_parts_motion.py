@@ -168,8 +168,8 @@ def test_fasteners_match_the_holes(which, request):
         # receiving holes: tapped in printed parts; the pulleys and the thumb hub are screwed to the horn
         if p.family in ("finger_shell", "thumb") and n != "thumb_base":
             assert len(_hole_axes(p.shape, fs.tap_diameter_mm)) == f.get(fs.key, 0), n
-        elif p.family == "servo_mount":
-            assert len(_hole_axes(p.shape, fs.tap_diameter_mm)) == f["servo_tab"], n
+        elif p.family == "servo_mount":      # the tab screws' pilots and the wall screws' (from outside the hand)
+            assert len(_hole_axes(p.shape, fs.tap_diameter_mm)) == f["servo_tab"] + f.get(fs.key, 0), n
         elif p.family == "pulley" or n == "thumb_base":
             assert len(_hole_axes(p.shape, fs.clearance_diameter_mm)) == f[fs.key] + f["servo_horn"], n
         elif p.family in ("palm", "wrist_bay"):
@@ -186,7 +186,7 @@ def test_fasteners_match_the_holes(which, request):
                 if h[1] > parts["palm_lower"].meta["z_split_mm"] - 10]
     assert len(_hole_axes(parts["palm_upper"].shape, ps.clearance_diameter_mm)) == len(rim_taps) >= 3
     MEASURED[(which, "fasteners")] = dict(totals)
-    assert totals[fs.key] == 2 * 10 + 2 * 4 + 2      # 10 link palmar halves, 4 pulleys, the thumb hub
+    assert totals[fs.key] == 2 * 10 + 2 * 4 + 2 + 2 * 5    # 10 link palmar halves, 4 pulleys, the thumb hub, 5 mounts
     assert totals["servo_tab"] == 10 and totals["servo_horn"] == 5
 
 

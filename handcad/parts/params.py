@@ -65,6 +65,7 @@ class PartParams:
     flange_margin: float = 8.0            # flange beyond the palm footprint
     rim_thickness: float = 8.0            # palm_lower's top rim, tapped for the lid's screws: the thread engagement
                                           # rule (2 x d = 5 mm for M2.5) plus the length series' 2 mm step and the tip's 0.3
+    bay_flange_thickness: float = 8.0     # the wrist bay's top flange, tapped for the palm's base-plate screws (as the rim)
     # servos and pulleys
     servo_clearance: float = 0.3          # servo body in its mount cut-out
     part_clearance: float = 1.0           # between servos/pulleys/horns and anything else

@@ -9,8 +9,8 @@ record (nothing fastens them; :data:`handcad.core.partset.NO_RECORD`).
   tension fastenings, a screw "into palm_back" going into ``palm_upper``, :data:`~handcad.core.partset.HOSTS`;
   each servo mount's screws from outside through its holder's wall), each
   pulley on its servo's horn (``horn``), each servo on its mount by the tab screws of its bag (``bag``), the
-  lid's screws into the lower piece's rim (``screw``, their stack from the lid's meta ``rim_screws``). Nothing
-  fastens the wrist bay to the palm in the record yet (issue 13): the retention graph says so.
+  lid's screws into the lower piece's rim (``screw``, their stack from the lid's meta ``rim_screws``); the
+  wrist bay's own (the palm's base-plate screws into its top flange) are in its ``fastenings``.
 * ``steps``: every part in exactly one step (:func:`step_of`), in the order of :func:`step_order`; each
   step's ``bought`` names the BOM's item keys (:func:`handcad.core.partset.fastener_counts`; a screw is
   bought for the step that drives it).
@@ -129,11 +129,12 @@ def _bought(parts, fastenings, steps: list[str], owner_step: dict) -> dict[str, 
             continue
         out[src][item] -= 1
         out[dst][item] = out[dst].get(item, 0) + 1
-    lower = by_name.get("palm_lower")
-    if lower is not None and lower.meta.get("wrist_flange"):   # the base plate's screws go into the wrist socket last
-        key = f"screw:{lower.meta.get('screw', '')}:0"
-        if out["palm"].get(key):
-            out["wiring"][key] = out["wiring"].get(key, 0) + out["palm"].pop(key)
+    for piece in ("palm_lower", "wrist_bay"):      # the wrist flange's screws go into the wrist socket last
+        p = by_name.get(piece)
+        if p is not None and p.meta.get("wrist_flange"):
+            key, st = f"screw:{p.meta.get('screw', '')}:0", owner_step[piece]
+            if out[st].get(key):
+                out["wiring"][key] = out["wiring"].get(key, 0) + out[st].pop(key)
     for d in DIGITS:                 # a tendon's line is cut and knotted into its pulley's anchor at the servo's step
         st = f"servo_{TENDON_SERVO[d]}" if f"servo_{TENDON_SERVO[d]}" in out else f"tension_{d}"
         if st in out:

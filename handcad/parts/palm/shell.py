@@ -71,7 +71,7 @@ def holder_boxes(pp, holder: str) -> list[np.ndarray]:
         bay_b = pp.bay_b
         top = np.array([np.minimum(bay_b[0, :2], foot[0]) - fl, np.maximum(bay_b[1, :2], foot[1]) + fl])
         return [bay_b.copy(), np.array([[*(bay_b[0, :2] - fl), bay_b[0, 2]], [*(bay_b[1, :2] + fl), bay_b[0, 2] + ft]]),
-                np.array([[*top[0], z_bot - ft], [*top[1], z_bot]])]
+                np.array([[*top[0], z_bot - params.bay_flange_thickness], [*top[1], z_bot]])]
     ab, z_split = pp.ab, pp.z_split
     return [np.array([[*foot[0], z_bot], [*foot[1], z_split]]), np.array([[*ab[0, :2], z_bot], [*ab[1, :2], ab[1, 2]]]),
             np.array([[*(foot[0] - fl), z_split - params.rim_thickness], [*(foot[1] + fl), z_split]]),
@@ -303,38 +303,54 @@ def _rim_rules(pp):
     return sc, S.Rules(dp.engagement_d * sc.d, dp.tip_clearance_min, 0.0, dp.head_wall_min)
 
 
-def rim_stack(pp):
-    """The lid screws' stack (:func:`handcad.parts.digits.stack.solve`): from the lid's top face through the lid
-    into the rim's through pilot; a counterbore in the lid only where no series length fits without one."""
+def plate_stack(pp, t_clear: float, t_tap: float, what: str):
+    """A palm screw's stack (:func:`handcad.parts.digits.stack.solve`) from a plate's face through ``t_clear`` of
+    clearance into ``t_tap`` of through pilot; a counterbore only where no series length fits without one."""
     from handcad.parts.digits import stack as S
     sc, rules = _rim_rules(pp)
-    t_lid, rt = pp.z_lid_top - pp.z_split, pp.params.rim_thickness
     try:
-        return S.solve(sc.key, sc.lengths, t_lid, t_lid, t_lid + rt, rules, what="palm_upper rim screw")
+        return S.solve(sc.key, sc.lengths, t_clear, t_clear, t_clear + t_tap, rules, what=what)
     except InputError:
-        return S.solve(sc.key, sc.lengths, t_lid, t_lid, t_lid + rt, rules, recess_max=max(0.0, t_lid - rules.head_wall_min),
-                       what="palm_upper rim screw")
+        return S.solve(sc.key, sc.lengths, t_clear, t_clear, t_clear + t_tap, rules,
+                       recess_max=max(0.0, t_clear - rules.head_wall_min), what=what)
 
 
-def rim_screws(pp, rim_xy, st) -> list[dict]:
-    """The lid's screws in the assembly record's format (:mod:`handcad.check.record`): from the lid's top face
-    (or its counterbore) down through its clearance hole into the lower piece's rim, a through pilot: the
-    rules are the digits' (thread engagement >= engagement_d x d, the tip tip_clearance_min inside the rim);
-    ``st``: their stack (:func:`rim_stack`)."""
+def rim_stack(pp):
+    """The lid screws' stack: from the lid's top face through the lid into the rim's through pilot."""
+    return plate_stack(pp, pp.z_lid_top - pp.z_split, pp.params.rim_thickness, "palm_upper rim screw")
+
+
+def base_stack(pp):
+    """The base plate's screws' stack (wrist-bay layout): from the base plate's top face through it into the
+    wrist bay's top flange."""
+    return plate_stack(pp, pp.params.flange_thickness, pp.params.bay_flange_thickness, "palm_lower base screw")
+
+
+def plate_screws(pp, xy, st, z_face: float, clearance: str, into: str) -> list[dict]:
+    """Palm screws down from a plate's face at z_face (or its counterbore) through its clearance holes into
+    ``into``'s through pilots, in the assembly record's format (:mod:`handcad.check.record`): the rules are
+    the digits' (thread engagement >= engagement_d x d, the tip inside the tapped piece); ``st``: their stack
+    (:func:`plate_stack`)."""
     sc, rules = _rim_rules(pp)
     ps = pp.hw.palm_screw
     return [{"key": sc.key, "d_mm": sc.d, "length_mm": st.length, "head_d_mm": sc.head_d, "head_h_mm": sc.head_h,
-             "seat": [round(float(x), 4), round(float(y), 4), round(float(pp.z_lid_top - st.recess), 4)],
-             "axis": [0.0, 0.0, -1.0], "body": "palm", "clearance": ["palm_upper"], "into": "palm_lower",
+             "seat": [round(float(x), 4), round(float(y), 4), round(float(z_face - st.recess), 4)],
+             "axis": [0.0, 0.0, -1.0], "body": "palm", "clearance": [clearance], "into": into,
              "rule": "tap", "pilot_d_mm": ps.tap_diameter_mm, "clear_d_mm": ps.clearance_diameter_mm,
              "engagement_min_mm": round(rules.engagement_min, 4), "tip_clearance_min_mm": 0.0,
              "floor_min_mm": 0.0, "head_wall_min_mm": rules.head_wall_min, "driver_d_mm": sc.driver_d,
-             "recess_mm": round(st.recess, 4), "stack": st.figures(), "standard": sc.standard} for x, y in rim_xy]
+             "recess_mm": round(st.recess, 4), "stack": st.figures(), "standard": sc.standard} for x, y in xy]
+
+
+def rim_screws(pp, rim_xy, st) -> list[dict]:
+    """The lid's screws: from the lid's top face into the lower piece's rim (:func:`plate_screws`)."""
+    return plate_screws(pp, rim_xy, st, pp.z_lid_top, "palm_upper", "palm_lower")
 
 
 def bay_piece(pp, base_xy, exits=(), mount_tools=()) -> Part:
     """wrist_bay: the box below the palm holding the cable servos, its own flange into the wrist socket and
-    a top flange that also reaches under the palm's base plate (its screw holes; :func:`holder_boxes`), the
+    a top flange that also reaches under the palm's base plate, tapped for the base plate's screws from above
+    (their records: :func:`base_stack`, :func:`plate_screws`; :func:`holder_boxes`), the
     wire exits ``exits`` ((tool, record), :mod:`.wires`) through its floor and the servo mounts' wall screws'
     holes ``mount_tools``."""
     params, z_bot, bay_b, w = pp.params, pp.z_bot, pp.bay_b, pp.w
@@ -342,10 +358,16 @@ def bay_piece(pp, base_xy, exits=(), mount_tools=()) -> Part:
     bay_xy = screw_corners(pp, bay_b[:, :2], bay_b[0, 2], bay_b[0, 2] + ft)      # the bay's own flange into the wrist socket
     bay = fuse(*(box(*b.T.ravel()) for b in holder_boxes(pp, "wrist_bay")))
     bay = cut(bay, box(bay_b[0, 0] + w, bay_b[1, 0] - w, bay_b[0, 1] + w, bay_b[1, 1] - w, bay_b[0, 2] + params.palm_floor, z_bot + 1),
-              *holes(base_xy, ps.tap_diameter_mm, z_bot - ft - 1, z_bot + 1),
+              *holes(base_xy, ps.tap_diameter_mm, z_bot - params.bay_flange_thickness - 1, z_bot + 1),
               *holes(bay_xy, ps.tap_diameter_mm, bay_b[0, 2] - 1, bay_b[0, 2] + ft + 1))
     if exits or mount_tools:
         bay = cut(bay, *(t for t, _ in exits), *mount_tools)
+    st = base_stack(pp)
+    screws = plate_screws(pp, base_xy, st, z_bot + ft, "palm_lower", "wrist_bay")
     return Part("wrist_bay", "wrist_bay", "pla", 1, bay, "palm", on_bed(bay, np.eye(4), np.eye(4)),
                 {"layout": pp.layout, "screw": ps.key, "wrist_flange": True,
-                 "fasteners": {ps.key: len(base_xy) + len(bay_xy)}, "wire_exits": [r for _, r in exits]})
+                 "fasteners": {ps.key: len(base_xy) + len(bay_xy)},
+                 "fastener_lengths": {ps.key: {f"{st.length:g}": len(base_xy)}} if base_xy else {},
+                 "wire_exits": [r for _, r in exits],
+                 "fastenings": [{"id": f"wrist_bay_s{i + 1}", "kind": "screw", "joins": ["palm_lower", "wrist_bay"],
+                                 "step": "bay", "screw": sc} for i, sc in enumerate(screws)]})

@@ -14,7 +14,7 @@ That region, followed along the axis section by section while it lasts, is cut o
 large_adult seed 4 but sent another palm's search into 24 GB of memory: off until that is understood.) Round by round (new
 samples on the cut piece) until no thin wall is found, or ``WEB_ROUNDS`` are spent; a cut that would drop
 more than ``island_max`` of the piece, or leave a mesh that is not closed, is not made (the wall check then
-refuses the set, as before).
+refuses the set, as before); when a round's prisms together fail so, each is tried on its own.
 """
 from __future__ import annotations
 
@@ -63,10 +63,12 @@ def _cut_rounds(shape, v0, limit, skin, island_max, keep):
     for _ in range(WEB_ROUNDS):
         tried = []
         for tools in cands:         # each way of cutting this round's webs; the one leaving the least thin wall
-            fixed = _cut(shape, tools, island_max, keep)
+            fixed, n = _cut(shape, tools, island_max, keep), len(tools)
+            if fixed is None and len(tools) > 1:
+                fixed, n = _cut_each(shape, tools, island_max, keep)
             if fixed is not None:
                 w2, c2 = _probe(fixed, limit, skin)
-                tried.append(((w2[0], -w2[1]), w2, c2, fixed, len(tools)))
+                tried.append(((w2[0], -w2[1]), w2, c2, fixed, n))
         if not tried:
             break
         _, worst, cands, shape, n = min(tried, key=lambda t: t[0])
@@ -105,6 +107,18 @@ def _cut(shape, tools, island_max, keep):
     if sum(q.Volume() for q in islands) > island_max or any(_meets(q, keep) for q in islands) or not _closed(fixed):
         return None
     return fixed
+
+
+def _cut_each(shape, tools, island_max, keep):
+    """(piece, cuts made) when the tools together fail :func:`_cut` (one prism's cut leaves an open edge, say):
+    each tool on its own, in turn, those that fail skipped (the next round's samples find what is left);
+    (None, 0) if none cuts."""
+    n = 0
+    for t in tools:
+        fixed = _cut(shape, [t], island_max, keep)
+        if fixed is not None:
+            shape, n = fixed, n + 1
+    return (shape, n) if n else (None, 0)
 
 
 def _meets(solid, boxes) -> bool:
