@@ -159,7 +159,8 @@ def slots_of(parts) -> list[dict]:
 
 
 def tendons_of(parts, cable_d: float, mu: float, mu_source: str) -> list[dict]:
-    """Each digit's tendon: the palm's route from its servo's pulley, then the digit's own segment."""
+    """Each digit's tendon: the palm's route from its servo's pulley (its guides as the route records them),
+    then the digit's own segment."""
     by_name = {p.name: p for p in parts}
     routes = {r["servo"]: r for r in (by_name["palm_lower"].meta.get("cable_routes") or [])}
     segs = {p.meta["tendon_segment"]["digit"]: p.meta["tendon_segment"] for p in parts if "tendon_segment" in p.meta}
@@ -169,7 +170,8 @@ def tendons_of(parts, cable_d: float, mu: float, mu_source: str) -> list[dict]:
         seg, route = segs.get(d), routes.get(servo)
         if seg is None or route is None:
             continue
-        pts = [{"p": [round(float(v), 4) for v in q], "body": "palm", "guide": None} for q in route["points"]]
+        guides = route.get("guides") or [None] * len(route["points"])
+        pts = [{"p": [round(float(v), 4) for v in q], "body": "palm", "guide": g} for q, g in zip(route["points"], guides)]
         for q in seg["points"]:
             if np.linalg.norm(np.subtract(q["p"], pts[-1]["p"])) < 1e-3:
                 pts.pop()                       # the route ends where the segment starts (the thumb's mouth)

@@ -19,7 +19,7 @@ from handcad.parts.digits.params import DigitParams
 from handcad.parts.digits.shapes import polygon_rings
 from handcad.parts.digits.sheets import section_widths
 from handcad.parts.digits.tension import tension_records
-from handcad.parts.digits.thumbplan import fillet_arc, thumb_plan
+from handcad.parts.digits.thumbplan import settled_corner, thumb_plan
 from handcad.parts.geometry import on_bed, transform
 from handcad.parts.params import PartParams
 
@@ -64,19 +64,6 @@ def _fastenings(lay, F, names, dp, ts):
         recs.append(R.screw_record(fr, f"thumb_{s.id}", s, names, body[s.link], step, dp, extra))
     recs += tension_records("thumb", lay, F["D"], names, dp, ts, "thumb_link2")
     return recs
-
-
-def settled_corner(P, K, N, c, radius, steps: int = 40):
-    """The corner K of a path P -> K -> N whose arc of ``radius`` inscribed at K (tangent to both runs,
-    :func:`~handcad.parts.digits.thumbplan.fillet_arc`) has its centre at c: K moved until the inscribed arc's
-    centre is c (each step moves the centre about as far as K)."""
-    P, K, N, c = (np.asarray(v, float) for v in (P, K, N, c))
-    for _ in range(steps):
-        err = c - fillet_arc(K, K - P, N - K, radius).centre
-        K = K + err
-        if np.linalg.norm(err) < 1e-7:
-            break
-    return K
 
 
 def _tendon(lay, F, names, hw, dp) -> dict:

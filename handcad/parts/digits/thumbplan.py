@@ -77,6 +77,38 @@ def fillet_arc(corner, d_in, d_out, radius) -> Arc:
     return Arc(start, corner + t * d_out, start + radius * n, ax, math.degrees(phi), np.asarray(corner, float))
 
 
+def settled_corner(P, K, N, c, radius, steps: int = 40):
+    """The corner K of a path P -> K -> N whose arc of ``radius`` inscribed at K (tangent to both runs,
+    :func:`~handcad.parts.digits.thumbplan.fillet_arc`) has its centre at c: K moved until the inscribed arc's
+    centre is c (each step moves the centre about as far as K)."""
+    P, K, N, c = (np.asarray(v, float) for v in (P, K, N, c))
+    for _ in range(steps):
+        err = c - fillet_arc(K, K - P, N - K, radius).centre
+        K = K + err
+        if np.linalg.norm(err) < 1e-7:
+            break
+    return K
+
+
+def mouth_guide(S, G, E, r0, R, flare_deg, r_cab, part: str):
+    """(corner, guide) of a cable that runs S -> G along a bore of radius r0 and leaves it at G, on a face,
+    through a radiused mouth (:func:`handcad.parts.digits.shapes.radiused_mouth`: its wall an arc of radius R
+    tangent to the bore, opening by flare_deg), towards E. Pulled taut it lies over the mouth's arc on the side
+    it turns to: the arc's centre c is R + r0 off the bore's axis there, R sin(flare) inside the face; the
+    recorded corner is where the cable's runs from S and to E, tangent to the circle of R + r_cab round c, meet
+    (:func:`settled_corner`), and the guide's radius is the wall's, R."""
+    S, G, E = (np.asarray(v, float) for v in (S, G, E))
+    u = (G - S) / np.linalg.norm(G - S)
+    v = (E - G) / np.linalg.norm(E - G)
+    n = v - (v @ u) * u
+    n /= np.linalg.norm(n)
+    c = G - u * R * math.sin(math.radians(flare_deg)) + (r0 + R) * n
+    K = settled_corner(S, G, E, c, R + r_cab)
+    axis = np.cross(u, v)
+    return K, {"radius_mm": round(float(R), 4), "part": part, "centre": [round(float(q), 4) for q in c],
+               "axis": [round(float(q), 6) for q in axis / np.linalg.norm(axis)]}
+
+
 def arc_points(arc: Arc, n: int = 12) -> list:
     """Points along an arc from its start to its end."""
     p = arc.start - arc.centre

@@ -22,6 +22,7 @@ from handcad.core.partset import ENTRY_MIN_ANGLE_DEG
 from handcad.parts import clearance as cl
 from handcad.parts import routing as rt
 from handcad.parts.digits.shapes import radiused_mouth
+from handcad.parts.digits.thumbplan import mouth_guide
 from handcad.parts.geometry import cylinder
 from handcad.parts.palm.layout import meets
 
@@ -38,12 +39,14 @@ class Routes:
     routes: list = field(default_factory=list)         # one record per cable (meta)
 
 
-def route_record(servo, p, pts, params, r_cab, bore_r: float) -> dict:
+def route_record(servo, p, pts, params, r_cab, bore_r: float, guides=None) -> dict:
     """A cable route record: its points, the radius of the bores it runs through (its turns sit on their
-    edges) and the fleet angle of its run off the pulley (and the limit)."""
+    edges), the fleet angle of its run off the pulley (and the limit) and, per point, its guide (None: a
+    straight run or a sharp edge; else the assembly record's guide: the radiused wall the cable turns over)."""
     return {"servo": servo, "points": [[float(v) for v in q] for q in pts], "bore_radius_mm": float(bore_r),
             "fleet_angle_deg": rt.fleet_angle_deg(p, pts[0], pts[1]),
-            "fleet_limit_deg": rt.fleet_limit_deg(p.radius, params, r_cab) - params.fleet_margin_deg}
+            "fleet_limit_deg": rt.fleet_limit_deg(p.radius, params, r_cab) - params.fleet_margin_deg,
+            "guides": list(guides) if guides is not None else [None] * len(pts)}
 
 
 def cable_manifold(a, b, r):
@@ -177,7 +180,8 @@ def palm_routes(pp) -> Routes:
     R, r0 = params.cable_bend_d * pp.hw.cable_diameter_mm, tg.channel_diameter / 2
     out.tools += [cylinder(r0, S, G), cylinder(r0, G, entry), radiused_mouth(G, -u, r0, R, flare, UP)]
     bore = r0 + R * (1.0 - math.cos(math.radians(flare)))
-    out.routes.append(dict(route_record("thumb_flexion", tp, [S, G, entry], params, r_cab, bore),
+    K, guide = mouth_guide(S, G, entry, r0, R, flare, r_cab, "palm_lower")
+    out.routes.append(dict(route_record("thumb_flexion", tp, [S, K, entry], params, r_cab, bore, [None, guide, None]),
                            entry_face_angle_deg=rt.face_angle_deg(G, entry, UP)))
     for n, f in FINGER_OF.items():
         xy, p = pp.lines[f], pp.place[n]

@@ -14,7 +14,8 @@ That region, followed along the axis section by section while it lasts, is cut o
 large_adult seed 4 but sent another palm's search into 24 GB of memory: off until that is understood.) Round by round (new
 samples on the cut piece) until no thin wall is found, or ``WEB_ROUNDS`` are spent; a cut that would drop
 more than ``island_max`` of the piece, or leave a mesh that is not closed, is not made (the wall check then
-refuses the set, as before); when a round's prisms together fail so, each is tried on its own.
+refuses the set, as before); when a round's prisms together leave a mesh that is not closed, each is tried
+on its own.
 """
 from __future__ import annotations
 
@@ -63,8 +64,9 @@ def _cut_rounds(shape, v0, limit, skin, island_max, keep):
     for _ in range(WEB_ROUNDS):
         tried = []
         for tools in cands:         # each way of cutting this round's webs; the one leaving the least thin wall
-            fixed, n = _cut(shape, tools, island_max, keep), len(tools)
-            if fixed is None and len(tools) > 1:
+            fixed, why = _cut_why(shape, tools, island_max, keep)
+            n = len(tools)
+            if fixed is None and why == "open" and len(tools) > 1:
                 fixed, n = _cut_each(shape, tools, island_max, keep)
             if fixed is not None:
                 w2, c2 = _probe(fixed, limit, skin)
@@ -97,22 +99,30 @@ def _probe(shape, limit, skin):
 def _cut(shape, tools, island_max, keep):
     """The piece with the tools cut away and the pieces they cut off dropped; None if the kernel fails, a piece
     cut off is too big or holds a ``keep`` box, or the result is not one closed mesh."""
+    return _cut_why(shape, tools, island_max, keep)[0]
+
+
+def _cut_why(shape, tools, island_max, keep):
+    """(:func:`_cut`'s piece or None, why: "ok", "kernel", "islands" or "open")."""
     try:
         solids = sorted(shape.cut(*tools).clean().Solids(), key=lambda q: -q.Volume())
     except KERNEL_ERRORS:
-        return None
+        return None, "kernel"
     if not solids:
-        return None
+        return None, "kernel"
     fixed, islands = solids[0], solids[1:]
-    if sum(q.Volume() for q in islands) > island_max or any(_meets(q, keep) for q in islands) or not _closed(fixed):
-        return None
-    return fixed
+    if sum(q.Volume() for q in islands) > island_max or any(_meets(q, keep) for q in islands):
+        return None, "islands"
+    if not _closed(fixed):
+        return None, "open"
+    return fixed, "ok"
 
 
 def _cut_each(shape, tools, island_max, keep):
-    """(piece, cuts made) when the tools together fail :func:`_cut` (one prism's cut leaves an open edge, say):
-    each tool on its own, in turn, those that fail skipped (the next round's samples find what is left);
-    (None, 0) if none cuts."""
+    """(piece, cuts made) when the tools together leave a mesh that is not closed (one prism's cut leaves an
+    open edge, say): each tool on its own, in turn, those that fail skipped (the next round's samples find what
+    is left); (None, 0) if none cuts. Not when they would cut off too much or a boss: a part of them would
+    only narrow the web that holds it."""
     n = 0
     for t in tools:
         fixed = _cut(shape, [t], island_max, keep)
