@@ -13,6 +13,7 @@ import pytest
 
 from handcad.core.catalogue import load_hardware
 from handcad.parts import servo as sv
+from handcad.parts.geometry import world_bounds
 from handcad.parts.palm.layout import vertical_servo
 from handcad.parts.params import PartParams
 
@@ -28,7 +29,7 @@ def _frame(direction=1):
 
 def test_a_wall_inside_the_plate_gives_no_screw_site():
     T = _frame()
-    plate = sv._world_box(T, sv.plate_bounds(S, P))
+    plate = world_bounds(T, sv.plate_bounds(S, P))
     assert sv.mount_screw_sites(S, P, T, 0.5 * (plate[0, 1] + plate[1, 1]), PILOT) == []
 
 
@@ -37,8 +38,8 @@ def test_a_vertical_servos_mount_takes_a_screw_beyond_each_end_of_the_case(direc
     """The case's cut-out reaches the boss's depth: one boss and one screw in each tab region (outside the case
     along the long axis, world z), on the face away from the flange, the screw along y into the mount."""
     T = _frame(direction)
-    plate = sv._world_box(T, sv.plate_bounds(S, P))
-    case = sv._world_box(T, sv.cutout_bounds(S, P))
+    plate = world_bounds(T, sv.plate_bounds(S, P))
+    case = world_bounds(T, sv.cutout_bounds(S, P))
     for wall, into in ((plate[1, 1] + 4.0, -1.0), (plate[0, 1] - 4.0, 1.0)):
         sites = sv.mount_screw_sites(S, P, T, wall, PILOT)
         assert len(sites) == 2
@@ -60,7 +61,7 @@ def test_a_plate_reaching_past_its_case_takes_two_screws_in_one_boss():
     plate's end takes two screws."""
     from handcad.core.frames import frame
     T = frame(np.array([0.0, 1.0, 0.0]), np.array([-1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), np.zeros(3))
-    plate = sv._world_box(T, sv.plate_bounds(S, P))
+    plate = world_bounds(T, sv.plate_bounds(S, P))
     sites = sv.mount_screw_sites(S, P, T, plate[1, 1] + 20.0, PILOT)
     assert len(sites) == 2 and sites[0]["box"] is sites[1]["box"]
     xs = sorted(st["at"][0] for st in sites)

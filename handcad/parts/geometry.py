@@ -100,3 +100,10 @@ def bounds_of(shape) -> np.ndarray:
     """(2, 3) min and max corners of a shape's bounding box."""
     b = shape.BoundingBox()
     return np.array([[b.xmin, b.ymin, b.zmin], [b.xmax, b.ymax, b.zmax]])
+
+
+def world_bounds(T, lb) -> np.ndarray:
+    """(2, 3) world min/max corners of the local box ``lb`` ((2, 3) min/max) moved by the 4 x 4 ``T``."""
+    corners = np.array([[x, y, z, 1.0] for x in lb[:, 0] for y in lb[:, 1] for z in lb[:, 2]])
+    w = (T @ corners.T).T[:, :3]
+    return np.array([w.min(0), w.max(0)])

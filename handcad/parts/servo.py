@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from handcad.parts.geometry import box, cut, cylinder, fuse, transform
+from handcad.parts.geometry import box, cut, cylinder, fuse, transform, world_bounds
 
 
 def centre_x(s) -> float:
@@ -83,12 +83,6 @@ def mount_tools_local(s, params, tap_d):
     return tools
 
 
-def _world_box(T, lb) -> np.ndarray:
-    corners = np.array([[x, y, z, 1.0] for x in lb[:, 0] for y in lb[:, 1] for z in lb[:, 2]])
-    w = (T @ corners.T).T[:, :3]
-    return np.array([w.min(0), w.max(0)])
-
-
 def mount_screw_sites(s, params, T, y_wall: float, pilot_d: float) -> list[dict]:
     """Where a mount screws to its wall (world): a boss at the plate's wall end on the face away from the
     flange (where the case is not), each with a screw along y through the wall into it. Returns
@@ -99,7 +93,7 @@ def mount_screw_sites(s, params, T, y_wall: float, pilot_d: float) -> list[dict]
     take a boss and a screw each; else one boss across the plate's end takes two screws."""
     a = T[:3, 2]
     ia = int(np.argmax(np.abs(a)))
-    P = _world_box(T, plate_bounds(s, params))
+    P = world_bounds(T, plate_bounds(s, params))
     if ia == 1 or P[0, 1] < y_wall < P[1, 1]:
         return []
     side = 1.0 if y_wall >= P[1, 1] else -1.0        # the wall is on the plate's +y (or -y) side
@@ -107,7 +101,7 @@ def mount_screw_sites(s, params, T, y_wall: float, pilot_d: float) -> list[dict]
     depth, extra = params.mount_boss_depth, params.mount_boss_extra
     yb = sorted((y_wall, y_wall - side * depth))
     along_a = (P[0, ia] - extra, P[1, ia]) if a[ia] > 0 else (P[0, ia], P[1, ia] + extra)
-    C = _world_box(T, cutout_bounds(s, params))
+    C = world_bounds(T, cutout_bounds(s, params))
     need = pilot_d + 2 * params.mount_boss_wall
     if C[1, 1] > yb[0] and C[0, 1] < yb[1]:
         spans = [((P[0, ib], C[0, ib]), (0.5,)), ((C[1, ib], P[1, ib]), (0.5,))]
@@ -137,7 +131,7 @@ def mount_shape(s, params, T, y_wall: float, tap_d: float, sites=(), pilots=()):
         ext = box(bb.xmin, bb.xmax, y_wall, bb.ymax, bb.zmin, bb.zmax)
     else:
         ext = plate
-    bosses = {tuple(np.round(st["box"], 6).ravel()): st["box"] for st in sites}
+    bosses = {id(st["box"]): st["box"] for st in sites}       # the screws of one boss share its box
     if bosses:
         ext = fuse(ext, *(box(*b.T.ravel()) for b in bosses.values()))
     return cut(ext, *[transform(t, T) for t in mount_tools_local(s, params, tap_d)], *pilots)

@@ -16,6 +16,7 @@ from handcad.design.profile import FINGERS
 from handcad.parts import pulley as pl
 from handcad.parts import routing as rt
 from handcad.parts import servo as sv
+from handcad.parts.geometry import world_bounds
 
 
 @dataclass
@@ -38,12 +39,6 @@ class Placement:
         d = np.array([local_dir[0], local_dir[1], 0.0]) * self.radius
         p = np.array([d[0], d[1], pl.groove_z(self.spec, params), 1.0])
         return (self.T @ p)[:3]
-
-
-def world_bounds(T, lb) -> np.ndarray:
-    corners = np.array([[x, y, z, 1.0] for x in lb[:, 0] for y in lb[:, 1] for z in lb[:, 2]])
-    w = (T @ corners.T).T[:, :3]
-    return np.array([w.min(0), w.max(0)])
 
 
 def boxes_overlap(a, b, gap) -> bool:

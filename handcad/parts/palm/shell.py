@@ -13,6 +13,7 @@ from handcad.parts.palm.layout import meets
 from handcad.parts.palm.plan import BIG
 from handcad.parts.palm.walls import pocket, skin_cut
 from handcad.parts.palm.webs import cut_thin_webs
+from handcad.parts.digits.records import count_fasteners
 from handcad.parts.part import Part
 
 
@@ -34,24 +35,23 @@ def servo_parts(pp) -> tuple[list[Part], dict]:
                  "stall_torque_kgfcm": p.spec.stall_torque_kgfcm, "travel_deg": p.spec.travel_deg,
                  "pulse_us": [p.spec.pulse_min_us, p.spec.pulse_max_us], "layout": pp.layout}
         parts.append(Part(f"servo_{n}", "servo", "bought", 1, env, "palm", on_bed(env, inv, np.eye(4)), smeta))
+        in_bay = pp.bay_b is not None and n != "thumb_abduction"
         wall = pp.y_back if n != "thumb_abduction" else max(pp.y_back, pp.ab[1, 1] - w)
-        if pp.bay_b is not None and n != "thumb_abduction":   # bay: front row to the front wall, back row to the back
+        if in_bay:                                  # bay: front row to the front wall, back row to the back
             wall = pp.bay_b[0, 1] + w if p.meta["row"] == 0 else pp.bay_b[1, 1] - w
-        holder = "wrist_bay" if pp.bay_b is not None and n != "thumb_abduction" else "palm_lower"
+        holder, name = ("wrist_bay" if in_bay else "palm_lower"), f"servo_mount_{n}"
         sites = sv.mount_screw_sites(p.spec, params, p.T, wall, hw.finger_screw.tap_diameter_mm)
-        screws, pilots, tools = wall_screws(pp, holder, f"servo_mount_{n}", sites)
+        screws, pilots, tools = wall_screws(pp, holder, name, sites)
         holder_tools.setdefault(holder, []).extend(tools)
         mount = sv.mount_shape(p.spec, params, p.T, wall, hw.finger_screw.tap_diameter_mm, sites, pilots)
-        lengths = {}
-        for sc in screws:
-            lengths[f"{sc['length_mm']:g}"] = lengths.get(f"{sc['length_mm']:g}", 0) + 1
-        parts.append(Part(f"servo_mount_{n}", "servo_mount", "pla", 1, mount, "palm", on_bed(mount, inv, FLIP_X),
+        fastenings = [{"id": f"{name}_s{i + 1}", "kind": "screw", "joins": [holder, name], "step": f"servo_{n}",
+                       "screw": sc} for i, sc in enumerate(screws)]
+        counts, lengths = count_fasteners(fastenings, name, built={name})
+        parts.append(Part(name, "servo_mount", "pla", 1, mount, "palm", on_bed(mount, inv, FLIP_X),
                           {"servo": n, "screw": "servo tab screws (bag)", "clearance_mm": params.servo_clearance,
-                           "fasteners": {"servo_tab": 2, **({hw.finger_screw.key: len(screws)} if screws else {})},
-                           "fastener_lengths": {hw.finger_screw.key: lengths} if screws else {},
+                           "fasteners": {"servo_tab": 2, **counts}, "fastener_lengths": lengths,
                            "holder": holder, "wall_sites_unscrewed": len(sites) - len(screws),
-                           "fastenings": [{"id": f"servo_mount_{n}_s{i + 1}", "kind": "screw", "joins": [holder, sc["into"]],
-                                           "step": f"servo_{n}", "screw": sc} for i, sc in enumerate(screws)]}))
+                           "fastenings": fastenings}))
         if p.radius is not None:
             anchor = pl.anchor_local(p.radius, p.spec, params, hw.cable_diameter_mm, hw.finger_screw.head_diameter_mm)
             pul = transform(pl.pulley_local(p.radius, p.spec, params, hw.finger_screw.clearance_diameter_mm, anchor), p.T)
@@ -94,17 +94,6 @@ def wall_reach(boxes, at, out_dir) -> float:
     return abs(cur - float(at[i]))
 
 
-def _mount_rules(pp):
-    """The wall screw (the digits' ISO 4762 catalogue, the finger screw's size) and the digits' rules for a
-    blind pilot."""
-    from handcad.parts.digits import stack as S
-    from handcad.parts.digits.catalogue import screw
-    from handcad.parts.digits.params import DigitParams
-    dp = DigitParams()
-    sc = screw(pp.hw.finger_screw.key)
-    return sc, S.Rules(dp.engagement_d * sc.d, dp.tip_clearance_min, dp.floor_min, dp.head_wall_min)
-
-
 SPOT_FACE_MM = 0.3         # a wall screw's head relieved into a flange beside it sits on a spot face this deep
 
 
@@ -125,7 +114,7 @@ def wall_screws(pp, holder: str, mount: str, sites) -> tuple[list[dict], list, l
     gets no screw (the retention check then finds the mount unheld)."""
     from handcad.parts.digits import stack as S
     from handcad.parts.digits.shapes import teardrop
-    sc, rules = _mount_rules(pp)
+    sc, rules = _screw_rules(pp.hw.finger_screw.key, blind=True)
     boxes = holder_boxes(pp, holder)
     depth = pp.params.mount_boss_depth
     recs, pilots, tools = [], [], []
@@ -293,21 +282,22 @@ def upper_piece(pp, rim_xy, rim_st) -> Part:
                  "sweep_islands_removed_mm3": islands_lid, "fasteners": {}, "rim_screws": rim_screws(pp, rim_xy, rim_st)})
 
 
-def _rim_rules(pp):
-    """The lid screw (the digits' ISO 4762 catalogue) and the digits' stack rules for a through pilot."""
+def _screw_rules(key: str, blind: bool = False):
+    """The screw ``key`` (the digits' ISO 4762 catalogue) and the digits' stack rules: for a through pilot (the
+    palm screws into a rim or flange), or a blind one (``floor_min`` beyond it: the mounts' wall screws)."""
     from handcad.parts.digits import stack as S
     from handcad.parts.digits.catalogue import screw
     from handcad.parts.digits.params import DigitParams
     dp = DigitParams()
-    sc = screw(pp.hw.palm_screw.key)
-    return sc, S.Rules(dp.engagement_d * sc.d, dp.tip_clearance_min, 0.0, dp.head_wall_min)
+    sc = screw(key)
+    return sc, S.Rules(dp.engagement_d * sc.d, dp.tip_clearance_min, dp.floor_min if blind else 0.0, dp.head_wall_min)
 
 
 def plate_stack(pp, t_clear: float, t_tap: float, what: str):
     """A palm screw's stack (:func:`handcad.parts.digits.stack.solve`) from a plate's face through ``t_clear`` of
     clearance into ``t_tap`` of through pilot; a counterbore only where no series length fits without one."""
     from handcad.parts.digits import stack as S
-    sc, rules = _rim_rules(pp)
+    sc, rules = _screw_rules(pp.hw.palm_screw.key)
     try:
         return S.solve(sc.key, sc.lengths, t_clear, t_clear, t_clear + t_tap, rules, what=what)
     except InputError:
@@ -331,7 +321,7 @@ def plate_screws(pp, xy, st, z_face: float, clearance: str, into: str) -> list[d
     ``into``'s through pilots, in the assembly record's format (:mod:`handcad.check.record`): the rules are
     the digits' (thread engagement >= engagement_d x d, the tip inside the tapped piece); ``st``: their stack
     (:func:`plate_stack`)."""
-    sc, rules = _rim_rules(pp)
+    sc, rules = _screw_rules(pp.hw.palm_screw.key)
     ps = pp.hw.palm_screw
     return [{"key": sc.key, "d_mm": sc.d, "length_mm": st.length, "head_d_mm": sc.head_d, "head_h_mm": sc.head_h,
              "seat": [round(float(x), 4), round(float(y), 4), round(float(z_face - st.recess), 4)],
